@@ -20,6 +20,15 @@ option(GICI_BUILD_BENCHMARKS "Build the Google Benchmark runners in tools/bench"
 set(GICI_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder of real receiver/IMU/correction data read in place by tests and benchmarks")
 
+option(GICI_USE_CCACHE "Compile through ccache when it is installed" ON)
+if(GICI_USE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(GICI_CCACHE_PROGRAM ccache)
+  if(GICI_CCACHE_PROGRAM)
+    set(CMAKE_C_COMPILER_LAUNCHER "${GICI_CCACHE_PROGRAM}")
+    set(CMAKE_CXX_COMPILER_LAUNCHER "${GICI_CCACHE_PROGRAM}")
+  endif()
+endif()
+
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_SOURCE_DIR}/cmake")
 include(GiciTargets)
 
