@@ -2,8 +2,12 @@
 # no device code, no threads. One sub-library per part (gnss/, later ins/,
 # graph/, vision/) behind the gici_estimator umbrella.
 add_library(gici_estimator INTERFACE)
-foreach(part gnss)
+foreach(part gnss graph)
   gici_globbed_library(gici_estimator_${part} ${CMAKE_CURRENT_SOURCE_DIR}/${part}
     PUBLIC_DEPS gici_core)
   target_link_libraries(gici_estimator INTERFACE gici_estimator_${part})
 endforeach()
+
+# The factor graph core runs on Ceres (Manifold API: builds on 2.1 and 2.2).
+find_package(Ceres 2.1 REQUIRED)
+target_link_libraries(gici_estimator_graph PUBLIC Ceres::ceres)
