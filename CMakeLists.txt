@@ -16,6 +16,9 @@ option(GICI_WERROR "Treat warnings in gici-fw code as errors" ON)
 set(GICI_SANITIZE "" CACHE STRING "Sanitizer build: '' (none), 'address' (ASan+UBSan) or 'thread' (TSan)")
 set_property(CACHE GICI_SANITIZE PROPERTY STRINGS "" address thread)
 option(GICI_BUILD_TESTS "Build the unit, scenario and replay tests" ON)
+set(GICI_TEST_ROOMS "core;hal;host;drivers;estimator;firmware;tools;realdata" CACHE STRING
+    "Test executables to build: the rooms of test/unit plus 'realdata' (the TSan preset builds only
+    the rooms that run threads)")
 option(GICI_BUILD_BENCHMARKS "Build the Google Benchmark runners in tools/bench" ON)
 set(GICI_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder of real receiver/IMU/correction data read in place by tests and benchmarks")

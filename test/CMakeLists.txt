@@ -1,6 +1,9 @@
 # One GoogleTest executable per room; each file under test/unit/<room>/ joins it.
 function(gici_room_tests room)
   cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  if(NOT room IN_LIST GICI_TEST_ROOMS)
+    return()
+  endif()
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${room}/*.cpp)
   if(sources)
     gici_test(gici_${room}_tests SOURCES ${sources} DEPS ${ARG_DEPS} LABELS ${room})
@@ -28,7 +31,7 @@ add_subdirectory(fuzz)
 
 # Tests of whole pipelines on the real data in GICI_SHARED_DATA_DIR.
 file(GLOB GICI_REALDATA_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/realdata/*.cpp)
-if(GICI_REALDATA_SOURCES)
+if(GICI_REALDATA_SOURCES AND "realdata" IN_LIST GICI_TEST_ROOMS)
   gici_test(gici_realdata_tests SOURCES ${GICI_REALDATA_SOURCES}
             DEPS gici_tool_pos gici_alloc_counter LABELS realdata)
 endif()

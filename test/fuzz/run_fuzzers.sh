@@ -6,6 +6,7 @@
 #
 # Environment:
 #   FUZZ_SECONDS          time per target in seconds (default 60)
+#   FUZZ_JOBS             targets run at once (default: the number of cores)
 #   FUZZ_MAX_LEN          largest input libFuzzer generates (default 16384)
 #   FUZZ_BUILD_DIR        build folder (default <repo>/build/fuzz)
 #   GICI_SHARED_DATA_DIR  real data read for the seed corpus (default <repo>/../shared/data)
@@ -25,30 +26,54 @@ cmake -S "${root}" -B "${build}" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DGICI_BUILD_FUZZERS=ON -DGICI_BUILD_BENCHMARKS=OFF -DGICI_SHARED_DATA_DIR="${data}" >/dev/null
 cmake --build "${build}" --target "${targets[@]}" -j "$(nproc)"
 
-status=0
-for target in "${targets[@]}"; do
-  binary="${build}/test/fuzz/${target}"
-  seeds="${build}/test/fuzz/seeds/${target}"
-  slices="${build}/fuzz/slices/${target}"
-  corpus="${build}/fuzz/corpus/${target}"
-  artifacts="${build}/artifacts/${target}"
-  log="${build}/fuzz/${target}.log"
+# run_target <name>: one bounded fuzzing run; its summary (or failure) goes to <log>.summary.
+run_target() {
+  local target="$1"
+  local binary="${build}/test/fuzz/${target}"
+  local seeds="${build}/test/fuzz/seeds/${target}"
+  local slices="${build}/fuzz/slices/${target}"
+  local corpus="${build}/fuzz/corpus/${target}"
+  local artifacts="${build}/artifacts/${target}"
+  local log="${build}/fuzz/${target}.log"
   mkdir -p "${slices}" "${corpus}" "${artifacts}"
   # Whole captures are longer than max_len; 4 KiB slices of them seed the middle too.
   find "${slices}" -type f -delete
   for seed in "${seeds}"/*; do
     [ -f "${seed}" ] && split -b 4096 -d -a 3 "${seed}" "${slices}/$(basename "${seed}")."
   done
-  echo "=== ${target}: ${seconds} s, seeds $(find "${seeds}" "${slices}" -type f | wc -l) files"
+  local files; files=$(find "${seeds}" "${slices}" -type f | wc -l)
   if ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1" \
      "${binary}" -max_total_time="${seconds}" -max_len="${max_len}" -timeout=10 \
        -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="${artifacts}/" \
        "${corpus}" "${seeds}" "${slices}" >"${log}" 2>&1; then
-    grep -E "^stat::number_of_executed_units|^#[0-9]+.*DONE" "${log}" | tail -2 || true
+    { echo "=== ${target}: ${seconds} s, seeds ${files} files"
+      grep -E "^stat::number_of_executed_units|^#[0-9]+.*DONE" "${log}" | tail -2 || true
+    } >"${log}.summary"
   else
+    { echo "=== ${target}: FAILED (log ${log}; reproducers in ${artifacts}/)"
+      tail -40 "${log}"
+    } >"${log}.summary"
+    return 1
+  fi
+}
+
+# One target per core at a time; the summaries are printed in the order of the list.
+jobs_max="${FUZZ_JOBS:-$(nproc)}"
+mkdir -p "${build}/fuzz"
+declare -A pid_of
+for target in "${targets[@]}"; do
+  while [ "$(jobs -rp | wc -l)" -ge "${jobs_max}" ]; do wait -n || true; done
+  rm -f "${build}/fuzz/${target}.log.summary"
+  run_target "${target}" &
+  pid_of[${target}]=$!
+done
+status=0
+for target in "${targets[@]}"; do
+  if ! wait "${pid_of[${target}]}"; then
     status=1
-    echo "${target}: FAILED (log ${log}; reproducers in ${artifacts}/)" >&2
-    tail -40 "${log}" >&2
+    cat "${build}/fuzz/${target}.log.summary" >&2
+  else
+    cat "${build}/fuzz/${target}.log.summary"
   fi
 done
 exit "${status}"
