@@ -2,7 +2,8 @@
 # is a library so the real-data tests run exactly what the command runs.
 add_library(gici_tool_pos STATIC pos_pipeline.cpp)
 target_include_directories(gici_tool_pos PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(gici_tool_pos PUBLIC gici_estimator gici_drivers_rinex gici_drivers_solution
+target_link_libraries(gici_tool_pos PUBLIC gici_estimator gici_drivers_rinex gici_drivers_products
+                      gici_drivers_solution
                       gici_core)
 target_compile_definitions(gici_tool_pos PRIVATE GICI_VERSION="${PROJECT_VERSION}")
 gici_target_flags(gici_tool_pos)

@@ -84,6 +84,20 @@ int main(int argc, char** argv) {
                  "rtd: oldest base epoch used for a rover epoch (s)")
       ->check(CLI::Range(0.0, 3600.0))
       ->default_val(30.0);
+  app.add_option("--sp3", options.sp3,
+                 "Precise orbit file (SP3-c/d, plain or gzip; repeat for several days): "
+                 "satellite states from it instead of the broadcast ephemerides");
+  app.add_option("--clk", options.clock,
+                 "Precise clock file (RINEX clock; repeatable); without one the SP3 clocks");
+  app.add_option("--antex", options.antex,
+                 "ANTEX file with the satellite antenna offsets applied to the SP3 positions "
+                 "(repeatable)");
+  std::string missing_antenna = "reject";
+  app.add_option("--missing-sat-antenna", missing_antenna,
+                 "With --sp3, a satellite without an ANTEX entry: reject (not used) or com "
+                 "(used at its centre of mass)")
+      ->check(CLI::IsMember({"reject", "com"}))
+      ->default_val("reject");
   app.add_flag("-q,--quiet", quiet, "No progress line and no summary");
   app.add_option("-o,--output", options.output, "Output .pos file")->required();
   app.add_option("inputs", options.inputs, "Observation and navigation files")->required();
@@ -95,6 +109,8 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
 
+  options.missing_antenna = missing_antenna == "com" ? gici::gnss::MissingAntenna::kNoOffset
+                                                     : gici::gnss::MissingAntenna::kReject;
   options.mode = mode == "rtd" ? gici::pos::Mode::kRtd : gici::pos::Mode::kSpp;
   if (!base_position.empty()) {
     double x = 0, y = 0, z = 0;

@@ -10,6 +10,9 @@
 
 #include "gici/estimator/gnss/code_smoother.hpp"
 #include "gici/estimator/gnss/ephemeris_store.hpp"
+#include "gici/products/antex.hpp"
+#include "gici/products/clock_file.hpp"
+#include "gici/products/sp3.hpp"
 #include "gici/rinex/nav_reader.hpp"
 #include "gici/rinex/obs_reader.hpp"
 #include "gici/rinex/text_source.hpp"
@@ -175,6 +178,47 @@ Result<RunSummary> run(const PosOptions& options) {
     }
   };
 
+  // Precise products, when given.
+  auto orbit = std::make_unique<PreciseOrbit>();
+  auto clocks = std::make_unique<PreciseClock>();
+  AntennaSet antennas;
+  for (const std::string& path : options.sp3) {
+    auto sp3 = products::read_sp3_file(path, *orbit);
+    if (!sp3.ok())
+      return sp3.error();
+  }
+  orbit->finalize();
+  for (const std::string& path : options.clock) {
+    auto clk = products::read_clock_file(path, *clocks);
+    if (!clk.ok())
+      return clk.error();
+  }
+  clocks->finalize();
+  for (const std::string& path : options.antex) {
+    auto atx = products::read_antex_file(path);
+    if (!atx.ok())
+      return atx.error();
+    for (const Antenna& a : atx->antennas.antennas()) {
+      if (a.is_satellite())
+        ++summary.precise_antennas;
+      antennas.add(a);
+    }
+  }
+  summary.precise_satellites = options.sp3.empty() ? 0 : orbit->satellites().size();
+  if (!options.sp3.empty() && summary.precise_satellites == 0)
+    return make_error(Errc::kInvalidArgument, "{}: no satellite positions in the SP3 files",
+                      options.sp3.front());
+  if (options.sp3.empty() && (!options.clock.empty() || !options.antex.empty()))
+    return make_error(Errc::kInvalidArgument,
+                      "clock or ANTEX files given without SP3 orbits (--sp3)");
+  gnss::PreciseStatesOptions precise_options;
+  precise_options.missing_antenna = options.missing_antenna;
+  const gnss::PreciseStates precise(*orbit, options.clock.empty() ? nullptr : clocks.get(),
+                                    &antennas, store.get(), precise_options);
+  const gnss::BroadcastStates broadcast(*store);
+  const gnss::SatelliteStateSource& states =
+      options.sp3.empty() ? static_cast<const gnss::SatelliteStateSource&>(broadcast) : precise;
+
   auto reader = rinex::ObsReader::open(summary.rover);
   if (!reader.ok())
     return reader.error();
@@ -217,6 +261,8 @@ Result<RunSummary> run(const PosOptions& options) {
   header.other.emplace_back("smoothing", options.smoothing_s > 0.0
                                              ? fmt::format("carrier, {:g} s", options.smoothing_s)
                                              : std::string("off"));
+  header.other.emplace_back(
+      "orbits", options.sp3.empty() ? std::string("broadcast") : std::string("precise (SP3)"));
   auto writer = solution::PosFileWriter::open(options.output, header, options.format);
   if (!writer.ok())
     return writer.error();
@@ -271,9 +317,9 @@ Result<RunSummary> run(const PosOptions& options) {
         summary.solve_s += seconds_since(t_solve);
         continue;
       }
-      sol = solver.solve_differential(*epoch, *base_epoch, summary.base_position, *store, iono);
+      sol = solver.solve_differential(*epoch, *base_epoch, summary.base_position, states, iono);
     } else {
-      sol = solver.solve(*epoch, *store, iono);
+      sol = solver.solve(*epoch, states, iono);
     }
     summary.solve_s += seconds_since(t_solve);
     ++summary.by_status[static_cast<std::size_t>(sol.status)];
@@ -312,6 +358,13 @@ std::string format_summary(const RunSummary& s, const PosOptions& options) {
   out += fmt::format("gici-pos: {} -> {}\n", s.rover, options.output);
   out +=
       fmt::format("  navigation: {} files, {} ephemerides\n", s.navigation.size(), s.ephemerides);
+  if (s.precise_satellites > 0) {
+    out += fmt::format(
+        "  precise products: {} SP3, {} clock, {} ANTEX files; {} satellites, {} satellite "
+        "antennas\n",
+        options.sp3.size(), options.clock.size(), options.antex.size(), s.precise_satellites,
+        s.precise_antennas);
+  }
   out += fmt::format("  epochs: {}, solutions: {} ({:.1f} %)\n", s.epochs, s.solutions,
                      s.epochs > 0 ? 100.0 * static_cast<double>(s.solutions) / s.epochs : 0.0);
   for (std::size_t i = 1; i < s.by_status.size(); ++i) {

@@ -11,6 +11,7 @@
 
 #include "gici/core/ids.hpp"
 #include "gici/core/result.hpp"
+#include "gici/estimator/gnss/precise_orbit.hpp"
 #include "gici/estimator/gnss/spp.hpp"
 #include "gici/solution/pos_file.hpp"
 
@@ -28,6 +29,14 @@ struct PosOptions {
   // RTD: the base's position; absent = the base file's APPROX POSITION XYZ.
   std::optional<Eigen::Vector3d> base_position;
   double max_base_age_s = 30.0;
+  // Precise products: with SP3 files, satellite states come from them (and
+  // the clock files; the SP3 clocks for satellites the clock files lack),
+  // with the satellite antenna offsets of the ANTEX files; the broadcast
+  // ephemerides give only group delays and GLONASS channels.
+  std::vector<std::string> sp3;
+  std::vector<std::string> clock;
+  std::vector<std::string> antex;
+  gnss::MissingAntenna missing_antenna = gnss::MissingAntenna::kReject;
   solution::PosFormat format;
   bool progress = false;  // a progress line on stderr
 };
@@ -47,8 +56,10 @@ struct RunSummary {
   std::array<std::uint64_t, gnss::kNumSppRejects> rejects{};
   std::uint64_t excluded_by_fde = 0;
   std::uint64_t ephemerides = 0;
-  double read_s = 0.0;   // wall time reading observations
-  double solve_s = 0.0;  // wall time in the estimator (incl. smoothing)
+  std::uint64_t precise_satellites = 0;  // satellites with SP3 positions (0: broadcast states)
+  std::uint64_t precise_antennas = 0;    // satellite antennas in the ANTEX files
+  double read_s = 0.0;                   // wall time reading observations
+  double solve_s = 0.0;                  // wall time in the estimator (incl. smoothing)
   double total_s = 0.0;
 };
 

@@ -107,41 +107,6 @@ const SignalObs* pick_code(const SatObs& sat, int band) noexcept {
   return nullptr;
 }
 
-// Group delay of a signal relative to the broadcast clock's reference (s).
-double group_delay_s(const KeplerEphemeris& eph, int band) noexcept {
-  const auto ratio2 = [&](int other) {
-    const double f1 = carrier_frequency_hz(eph.sat.system, 1).value_or(1.0);
-    const double f = carrier_frequency_hz(eph.sat.system, other).value_or(f1);
-    return (f1 / f) * (f1 / f);
-  };
-  switch (eph.sat.system) {
-    case GnssSystem::kGps:
-    case GnssSystem::kQzss:
-      if (band == 1)
-        return eph.tgd[0];
-      if (band == 2)
-        return ratio2(2) * eph.tgd[0];
-      return 0.0;
-    case GnssSystem::kGalileo: {
-      const bool fnav = eph.source == NavSource::kGalileoFnav;
-      const double bgd = fnav ? eph.tgd[0] : eph.tgd[1];
-      if (band == 1)
-        return bgd;
-      if ((band == 5 && fnav) || (band == 7 && !fnav))
-        return ratio2(band) * bgd;
-      return 0.0;
-    }
-    case GnssSystem::kBeidou:
-      if (band == 2)
-        return eph.tgd[0];
-      if (band == 7)
-        return eph.tgd[1];
-      return 0.0;
-    default:
-      return 0.0;
-  }
-}
-
 struct Meas {
   SatId sat;
   int clock = 0;
@@ -223,18 +188,8 @@ void reject(SppSolution& sol, SppReject reason) noexcept {
   ++sol.rejects[static_cast<std::size_t>(reason)];
 }
 
-// Builds the measurement list: signals, ephemerides, satellite states.
-// Satellite state at the transmission time of a pseudorange received at t.
-template <typename Eph>
-Result<SatState> state_at_transmission(const Eph& eph, GpsTime t, double pseudorange_m) noexcept {
-  const GpsTime t_tx = t - Duration::from_seconds(pseudorange_m / kSpeedOfLight_m_s);
-  auto first = satellite_state(eph, t_tx);
-  if (!first.ok())
-    return first;
-  return satellite_state(eph, t_tx - Duration::from_seconds(first->clock_s));
-}
-
-void prepare(const SppConfig& cfg, const ObsEpoch& epoch, const EphemerisStore& nav, Work& w,
+// Builds the measurement list: signals, satellite states.
+void prepare(const SppConfig& cfg, const ObsEpoch& epoch, const SatelliteStateSource& nav, Work& w,
              SppSolution& sol, const ObsEpoch* base,
              const Eigen::Vector3d* base_position) noexcept {
   w.count = 0;
@@ -275,7 +230,6 @@ void prepare(const SppConfig& cfg, const ObsEpoch& epoch, const EphemerisStore& 
 
     // Transmission time from the pseudorange, then the state there.
     const double p1_raw = s1->pseudorange_m;
-    const GpsTime t_tx = epoch.time - Duration::from_seconds(p1_raw / kSpeedOfLight_m_s);
     const SatObs* base_sat = base != nullptr ? base->find(so.sat) : nullptr;
     const SignalObs* b1 = base_sat != nullptr ? base_sat->find(s1->code) : nullptr;
     const SignalObs* b2 = base_sat != nullptr && s2 != nullptr ? base_sat->find(s2->code) : nullptr;
@@ -289,37 +243,29 @@ void prepare(const SppConfig& cfg, const ObsEpoch& epoch, const EphemerisStore& 
         continue;
       }
     }
-    Result<SatState> state = make_error(Errc::kNotFound, "no ephemeris");
-    Result<SatState> base_state = make_error(Errc::kNotFound, "no ephemeris");
-    double gd1 = 0.0;
-    double gd2 = 0.0;
-    const auto states = [&](const auto* eph) {
-      if (eph == nullptr)
-        return;
-      state = state_at_transmission(*eph, epoch.time, p1_raw);
-      if (base != nullptr)
-        base_state = state_at_transmission(*eph, base->time, b1->pseudorange_m);
-    };
-    if (system == GnssSystem::kGlonass) {
-      states(nav.select_glonass(so.sat, t_tx));
-    } else if (system == GnssSystem::kSbas) {
-      states(nav.select_sbas(so.sat, t_tx));
-    } else {
-      const GalileoNav gal = dual ? GalileoNav::kFnav : GalileoNav::kInav;
-      const KeplerEphemeris* eph = nav.select_kepler(so.sat, t_tx, gal);
-      states(eph);
-      if (eph != nullptr) {
-        gd1 = group_delay_s(*eph, plan.single);
-        gd2 = dual ? group_delay_s(*eph, plan.second) : 0.0;
-      }
-    }
-    if (state.ok() && base != nullptr && !base_state.ok())
-      state = base_state.error();
-    if (!state.ok()) {
-      reject(sol, state.error().code() == Errc::kNotFound ? SppReject::kNoEphemeris
-                                                          : SppReject::kBadOrbit);
+    std::array<Reception, 2> receptions{};
+    receptions[0] = Reception{epoch.time, p1_raw};
+    if (base != nullptr)
+      receptions[1] = Reception{base->time, b1->pseudorange_m};
+    std::array<SatState, 2> sat_states{};
+    StateRequest request;
+    request.sat = so.sat;
+    request.receptions = std::span<const Reception>(receptions.data(), base != nullptr ? 2 : 1);
+    request.band1 = plan.single;
+    request.band2 = dual ? plan.second : 0;
+    request.galileo = dual ? GalileoNav::kFnav : GalileoNav::kInav;
+    StateResult result;
+    result.states = std::span<SatState>(sat_states.data(), 2);
+    const Status got = nav.states(request, result);
+    if (!got.ok()) {
+      reject(sol, got.error().code() == Errc::kNotFound ? SppReject::kNoEphemeris
+                                                        : SppReject::kBadOrbit);
       continue;
     }
+    const SatState* state = &sat_states[0];
+    const SatState* base_state = &sat_states[1];
+    const double gd1 = result.group_delay1_s;
+    const double gd2 = result.group_delay2_s;
 
     Meas& m = w.meas[static_cast<std::size_t>(w.count++)];
     m = Meas{};
@@ -463,18 +409,33 @@ int linearise(const SppConfig& cfg, const GpsTime& t, const KlobucharParams* gps
 
 SppSolution SppSolver::solve(const ObsEpoch& epoch, const EphemerisStore& nav,
                              const IonoUtcParams& iono) noexcept {
-  return solve_impl(epoch, nullptr, nullptr, nav, iono);
+  const BroadcastStates states(nav);
+  return solve_impl(epoch, nullptr, nullptr, states, iono);
+}
+
+SppSolution SppSolver::solve(const ObsEpoch& epoch, const SatelliteStateSource& states,
+                             const IonoUtcParams& iono) noexcept {
+  return solve_impl(epoch, nullptr, nullptr, states, iono);
 }
 
 SppSolution SppSolver::solve_differential(const ObsEpoch& rover, const ObsEpoch& base,
                                           const Eigen::Vector3d& base_position_ecef_m,
                                           const EphemerisStore& nav,
                                           const IonoUtcParams& iono) noexcept {
-  return solve_impl(rover, &base, &base_position_ecef_m, nav, iono);
+  const BroadcastStates states(nav);
+  return solve_impl(rover, &base, &base_position_ecef_m, states, iono);
+}
+
+SppSolution SppSolver::solve_differential(const ObsEpoch& rover, const ObsEpoch& base,
+                                          const Eigen::Vector3d& base_position_ecef_m,
+                                          const SatelliteStateSource& states,
+                                          const IonoUtcParams& iono) noexcept {
+  return solve_impl(rover, &base, &base_position_ecef_m, states, iono);
 }
 
 SppSolution SppSolver::solve_impl(const ObsEpoch& epoch, const ObsEpoch* base,
-                                  const Eigen::Vector3d* base_position, const EphemerisStore& nav,
+                                  const Eigen::Vector3d* base_position,
+                                  const SatelliteStateSource& nav,
                                   const IonoUtcParams& iono) noexcept {
   static thread_local Work w;  // ~30 KiB: kept off the stack, reused every epoch
   SppSolution sol;

@@ -38,6 +38,7 @@
 #include "gici/core/gnss_obs.hpp"
 #include "gici/core/ids.hpp"
 #include "gici/estimator/gnss/ephemeris_store.hpp"
+#include "gici/estimator/gnss/satellite_states.hpp"
 
 namespace gici::gnss {
 
@@ -131,6 +132,9 @@ class SppSolver {
   // The previous solution (if ok) seeds the iteration.
   SppSolution solve(const ObsEpoch& epoch, const EphemerisStore& nav,
                     const IonoUtcParams& iono) noexcept;
+  // The same with the satellite states of any source (broadcast, precise).
+  SppSolution solve(const ObsEpoch& epoch, const SatelliteStateSource& states,
+                    const IonoUtcParams& iono) noexcept;
 
   // Code differential positioning (RTD/DGNSS) against a base at a known
   // position: for every satellite with the same signal at both receivers,
@@ -142,13 +146,17 @@ class SppSolver {
   SppSolution solve_differential(const ObsEpoch& rover, const ObsEpoch& base,
                                  const Eigen::Vector3d& base_position_ecef_m,
                                  const EphemerisStore& nav, const IonoUtcParams& iono) noexcept;
+  SppSolution solve_differential(const ObsEpoch& rover, const ObsEpoch& base,
+                                 const Eigen::Vector3d& base_position_ecef_m,
+                                 const SatelliteStateSource& states,
+                                 const IonoUtcParams& iono) noexcept;
 
   [[nodiscard]] const SppConfig& config() const noexcept { return config_; }
 
  private:
   SppConfig config_;
   SppSolution solve_impl(const ObsEpoch& epoch, const ObsEpoch* base,
-                         const Eigen::Vector3d* base_position, const EphemerisStore& nav,
+                         const Eigen::Vector3d* base_position, const SatelliteStateSource& nav,
                          const IonoUtcParams& iono) noexcept;
   bool have_previous_ = false;
   Eigen::Vector3d previous_position_ = Eigen::Vector3d::Zero();
