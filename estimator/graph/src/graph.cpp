@@ -146,6 +146,9 @@ Status validate(const GraphConfig& c) {
   if (c.max_priors < 1 || c.max_residual_size < 1 || c.max_blocks_per_residual < 1) {
     return bad("max_priors/max_residual_size/max_blocks_per_residual", c.max_priors);
   }
+  if (c.solve_time_history < 1 || c.solve_time_history > 1000000) {
+    return bad("solve_time_history", c.solve_time_history);
+  }
   if (c.max_iterations < 1) {
     return bad("max_iterations", c.max_iterations);
   }
@@ -236,6 +239,8 @@ Graph::Graph(const GraphConfig& config) : config_(config) {
   }
   param_scratch_.resize(static_cast<std::size_t>(prior_blocks));
   param_block_ids_.resize(static_cast<std::size_t>(prior_blocks));
+  solve_times_.resize(static_cast<std::size_t>(config_.solve_time_history));
+  solve_times_sorted_.resize(static_cast<std::size_t>(config_.solve_time_history));
 
   priors_ = std::make_unique<FactorPool<MarginalPriorFactor>>(config_.max_priors, prior_blocks,
                                                               config_.max_marginal_dimension);
@@ -994,7 +999,33 @@ SolveReport Graph::solve() {
   counters_.last_solve_time_s = report.solve_time_s;
   counters_.max_solve_time_s = std::max(counters_.max_solve_time_s, report.solve_time_s);
   counters_.total_solve_time_s += report.solve_time_s;
+  solve_times_[static_cast<std::size_t>(solve_times_next_)] = report.solve_time_s;
+  solve_times_next_ = (solve_times_next_ + 1) % static_cast<int>(solve_times_.size());
+  solve_times_count_ = std::min(solve_times_count_ + 1, static_cast<int>(solve_times_.size()));
   return report;
+}
+
+SolveTimeStats Graph::solve_time_stats() const noexcept {
+  SolveTimeStats stats;
+  stats.samples = solve_times_count_;
+  if (solve_times_count_ == 0) {
+    return stats;
+  }
+  const auto n = static_cast<std::size_t>(solve_times_count_);
+  std::copy(solve_times_.begin(), solve_times_.begin() + static_cast<std::ptrdiff_t>(n),
+            solve_times_sorted_.begin());
+  const auto first = solve_times_sorted_.begin();
+  const auto last = first + static_cast<std::ptrdiff_t>(n);
+  std::sort(first, last);
+  // Nearest rank: the ceil(p n)-th smallest.
+  auto rank = [n](double p) {
+    const auto r = static_cast<std::size_t>(std::ceil(p * static_cast<double>(n)));
+    return std::min(n, std::max<std::size_t>(r, 1)) - 1;
+  };
+  stats.median_s = solve_times_sorted_[rank(0.5)];
+  stats.p99_s = solve_times_sorted_[rank(0.99)];
+  stats.max_s = solve_times_sorted_[n - 1];
+  return stats;
 }
 
 void Graph::snapshot_newest(LatestState& out) const noexcept {

@@ -2,6 +2,7 @@
 // latest state to a reader thread while the solver runs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -103,6 +104,29 @@ TEST(GraphBudget, GivenIterationLimitWhenSolvingThenItStopsAtTheLimitAndTheNextS
   EXPECT_EQ(chain.g->counters().solves_at_iteration_limit, 2u);
   EXPECT_EQ(chain.g->counters().solves, 2u);
   EXPECT_GE(chain.g->counters().max_solve_time_s, first.solve_time_s);
+  const auto stats = chain.g->solve_time_stats();
+  EXPECT_EQ(stats.samples, 2);
+  EXPECT_DOUBLE_EQ(stats.max_s, std::max(first.solve_time_s, second.solve_time_s));
+  EXPECT_DOUBLE_EQ(stats.median_s, std::min(first.solve_time_s, second.solve_time_s));
+}
+
+TEST(GraphBudget, GivenManySolvesWhenStatsThenNearestRankPercentilesOverTheRecentHistory) {
+  auto config = chain_config(3);
+  config.max_iterations = 1;
+  config.solve_time_history = 100;
+  Chain chain(config, 3);
+  std::vector<double> times;
+  for (int i = 0; i < 250; ++i) {
+    times.push_back(chain.g->solve().solve_time_s);
+  }
+  std::vector<double> recent(times.end() - 100, times.end());
+  std::sort(recent.begin(), recent.end());
+  const auto stats = chain.g->solve_time_stats();
+  EXPECT_EQ(stats.samples, 100);
+  EXPECT_DOUBLE_EQ(stats.median_s, recent[49]);
+  EXPECT_DOUBLE_EQ(stats.p99_s, recent[98]);
+  EXPECT_DOUBLE_EQ(stats.max_s, recent[99]);
+  EXPECT_EQ(chain.g->counters().solves, 250u);
 }
 
 // The estimator thread slides a window (marginalise, add, solve) and publishes

@@ -68,6 +68,7 @@ struct GraphConfig {
   // Budget.
   int max_iterations = 10;
   double max_solver_time_s = 0.05;
+  int solve_time_history = 4096;  // solves kept for solve_time_stats()
   // Numerics.
   double eigen_threshold = 1e-12;  // relative to the largest eigenvalue
   ceres::LinearSolverType linear_solver = ceres::DENSE_QR;
@@ -113,6 +114,14 @@ struct GraphCounters {
 };
 
 enum class SolveStop : std::uint8_t { kConverged, kIterationLimit, kTimeLimit, kFailed, kEmpty };
+
+// Over the last GraphConfig::solve_time_history solves (nearest-rank percentiles).
+struct SolveTimeStats {
+  int samples = 0;
+  double median_s = 0.0;
+  double p99_s = 0.0;
+  double max_s = 0.0;
+};
 
 struct SolveReport {
   SolveStop stop = SolveStop::kEmpty;
@@ -181,6 +190,8 @@ class Graph {
   void snapshot_newest(LatestState& out) const noexcept;
 
   [[nodiscard]] const GraphCounters& counters() const noexcept { return counters_; }
+  // Median, p99 and max of the recent solve times; allocates nothing.
+  [[nodiscard]] SolveTimeStats solve_time_stats() const noexcept;
   [[nodiscard]] const GraphConfig& config() const noexcept { return config_; }
   [[nodiscard]] ceres::Problem& problem() noexcept { return *problem_; }
 
@@ -224,6 +235,11 @@ class Graph {
   int num_residuals_ = 0;
   std::vector<double*> param_scratch_;
   std::vector<BlockId> param_block_ids_;
+
+  std::vector<double> solve_times_;  // ring of the recent solve times
+  int solve_times_count_ = 0;
+  int solve_times_next_ = 0;
+  mutable std::vector<double> solve_times_sorted_;
 
   std::unique_ptr<FactorPool<MarginalPriorFactor>> priors_;
   std::unique_ptr<Marginalizer> marg_;
