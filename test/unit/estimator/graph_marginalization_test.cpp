@@ -186,6 +186,70 @@ TEST(GraphMarginalization, GivenLinearRandomWalkWhenWindowSlidesThenEveryEpochEq
               worst_relative);
 }
 
+// Any chosen state or block: marginalising a middle state, then the oldest,
+// then the stateless offset c leaves the other states at the batch solution.
+TEST(GraphMarginalization,
+     GivenLinearChainWhenMarginalisingMiddleStateAndStatelessBlockThenBatchKept) {
+  std::mt19937 rng(7);
+  const auto factors = make_linear_factors(rng);
+  constexpr int kLast = 9;
+  auto created = Graph::create(exact_config());
+  ASSERT_TRUE(created.ok());
+  Graph& g = **created;
+  FactorPool<PseudoMeasurementFactor> absolutes(64);
+  FactorPool<BetweenFactor> betweens(128);
+  const std::vector<double> zero = {0.0, 0.0, 0.0};
+  const BlockId c_block = g.add_block({}, BlockKind::kVector, zero).value();
+  std::vector<BlockId> x(kLast + 1);
+  std::vector<StateId> states(kLast + 1);
+  for (int k = 0; k <= kLast; ++k) {
+    states[static_cast<std::size_t>(k)] = g.append_state(BoardTime::from_ns(k * kStepNs)).value();
+    x[static_cast<std::size_t>(k)] =
+        g.add_block(states[static_cast<std::size_t>(k)], BlockKind::kVector, zero).value();
+  }
+  for (const auto& f : factors) {
+    if (f.k > kLast) {
+      continue;
+    }
+    const std::vector<double> z = {f.z.x(), f.z.y(), f.z.z()};
+    const BlockId xk = x[static_cast<std::size_t>(f.k)];
+    if (f.kind == 1 || f.kind == 2) {
+      auto* p = absolutes.acquire();
+      ASSERT_TRUE(p->set(BlockKind::kVector, 3, z, isotropic(f.sigma, 3)).ok());
+      const BlockId target = f.kind == 1 ? xk : c_block;
+      ASSERT_TRUE(g.add_residual(p, nullptr, {&target, 1}, &absolutes).ok());
+    } else {
+      auto* b = betweens.acquire();
+      ASSERT_TRUE(b->set(BlockKind::kVector, 3, z, isotropic(f.sigma, 3)).ok());
+      const BlockId pair[2] = {f.kind == 0 ? c_block : x[static_cast<std::size_t>(f.k - 1)], xk};
+      ASSERT_TRUE(g.add_residual(b, nullptr, pair, &betweens).ok());
+    }
+  }
+  ASSERT_EQ(g.solve().stop, SolveStop::kConverged);
+  ASSERT_TRUE(g.marginalize_state(states[5]).ok());
+  ASSERT_TRUE(g.marginalize_state(states[0]).ok());
+  ASSERT_TRUE(g.marginalize_blocks({&c_block, 1}).ok());
+  EXPECT_FALSE(g.alive(c_block));
+  EXPECT_EQ(g.num_states(), kLast - 1);
+  EXPECT_GE(g.num_priors(), 1);
+  // Move the estimate away, then solve again from there.
+  for (int k = 1; k <= kLast; ++k) {
+    if (k != 5) {
+      g.values(x[static_cast<std::size_t>(k)])[0] += 3.0;
+    }
+  }
+  ASSERT_EQ(g.solve().stop, SolveStop::kConverged);
+  const Eigen::VectorXd batch = solve_batch(factors, kLast);
+  for (int k = 1; k <= kLast; ++k) {
+    if (k == 5) {
+      continue;
+    }
+    const double* v = g.values(x[static_cast<std::size_t>(k)]);
+    const Eigen::Vector3d truth = batch.segment(3 * (k + 1), 3);
+    EXPECT_LT((Eigen::Vector3d(v[0], v[1], v[2]) - truth).norm() / truth.norm(), 1e-9) << k;
+  }
+}
+
 // Nonlinear: attitude random walk on the quaternion manifold with attitude
 // measurements and relative rotations. The window keeps the linearisation of
 // its prior fixed, so it is close to (not equal to) the batch.
