@@ -314,6 +314,12 @@ Result<RunSummary> run(const PosOptions& options) {
       GICI_RETURN_IF_ERROR(advance_base(epoch->time));
       if (!base_have || (epoch->time - base_epoch->time).to_seconds() > options.max_base_age_s) {
         ++summary.no_base_epoch;
+        if (summary.first_unsolved.size() < RunSummary::kMaxListedUnsolved) {
+          summary.first_unsolved.push_back(
+              {epoch->time,
+               base_have ? fmt::format("base epoch older than {:g} s", options.max_base_age_s)
+                         : std::string("no base epoch yet")});
+        }
         summary.solve_s += seconds_since(t_solve);
         continue;
       }
@@ -323,8 +329,12 @@ Result<RunSummary> run(const PosOptions& options) {
     }
     summary.solve_s += seconds_since(t_solve);
     ++summary.by_status[static_cast<std::size_t>(sol.status)];
-    for (std::size_t i = 0; i < gnss::kNumSppRejects; ++i)
+    for (std::size_t i = 0; i < gnss::kNumSppRejects; ++i) {
       summary.rejects[i] += sol.rejects[i];
+      summary.epochs_with_reject[i] += sol.rejects[i] > 0 ? 1 : 0;
+    }
+    if (!sol.ok() && summary.first_unsolved.size() < RunSummary::kMaxListedUnsolved)
+      summary.first_unsolved.push_back({epoch->time, std::string(gnss::to_string(sol.status))});
     summary.excluded_by_fde += static_cast<std::uint64_t>(sol.num_excluded);
     if (sol.ok()) {
       NavSolution out = to_nav_solution(sol);
@@ -375,10 +385,23 @@ std::string format_summary(const RunSummary& s, const PosOptions& options) {
   }
   for (std::size_t i = 0; i < s.rejects.size(); ++i) {
     if (s.rejects[i] > 0) {
-      out += fmt::format("  satellite-epochs not used, {}: {}\n",
-                         gnss::to_string(static_cast<gnss::SppReject>(i)), s.rejects[i]);
+      out += fmt::format("  satellite-epochs not used, {}: {} (in {} epochs)\n",
+                         gnss::to_string(static_cast<gnss::SppReject>(i)), s.rejects[i],
+                         s.epochs_with_reject[i]);
     }
   }
+  if (s.no_base_epoch > 0)
+    out += fmt::format("  epochs not solved, no base epoch within the age limit: {}\n",
+                       s.no_base_epoch);
+  for (const RunSummary::Unsolved& u : s.first_unsolved) {
+    const CivilTime c = u.time.to_civil();
+    out += fmt::format("  unsolved epoch {:04d}/{:02d}/{:02d} {:02d}:{:02d}:{:06.3f} GPST: {}\n",
+                       c.year, c.month, c.day, c.hour, c.minute,
+                       static_cast<double>(c.second_ns) * 1e-9, u.reason);
+  }
+  const std::uint64_t unsolved = s.epochs - s.solutions;
+  if (unsolved > s.first_unsolved.size())
+    out += fmt::format("  ... {} unsolved epochs in all\n", unsolved);
   const double per_epoch_us = s.epochs > 0 ? 1e6 * s.total_s / static_cast<double>(s.epochs) : 0.0;
   const double solve_us = s.epochs > 0 ? 1e6 * s.solve_s / static_cast<double>(s.epochs) : 0.0;
   const double read_us = s.epochs > 0 ? 1e6 * s.read_s / static_cast<double>(s.epochs) : 0.0;

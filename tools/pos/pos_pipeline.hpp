@@ -54,6 +54,16 @@ struct RunSummary {
   std::uint64_t solutions = 0;
   std::array<std::uint64_t, 5> by_status{};  // SppStatus
   std::array<std::uint64_t, gnss::kNumSppRejects> rejects{};
+  // Epochs in which each reason left out at least one satellite.
+  std::array<std::uint64_t, gnss::kNumSppRejects> epochs_with_reject{};
+  // The first epochs without a solution (every one is counted in by_status
+  // or no_base_epoch), with the reason, as the summary lists them.
+  struct Unsolved {
+    GpsTime time;
+    std::string reason;
+  };
+  static constexpr std::size_t kMaxListedUnsolved = 5;
+  std::vector<Unsolved> first_unsolved;
   std::uint64_t excluded_by_fde = 0;
   std::uint64_t ephemerides = 0;
   std::uint64_t precise_satellites = 0;  // satellites with SP3 positions (0: broadcast states)
