@@ -101,6 +101,7 @@ struct Graph::Marginalizer {
         first_kept = i;
       }
     }
+    first_kept = std::max(first_kept, nb - n);  // the padding carries no information
     const int kept = nb - first_kept;
     if (n > kept) {
       dropped += static_cast<std::uint64_t>(n - kept);
@@ -880,11 +881,18 @@ Status Graph::build_prior(int kept_blocks, int m_dim, int k_dim) {
     // Move the block's rows and columns to the compact position (never forward).
     const int from = b.offset - m_dim;
     if (from != compact) {
-      m.h.block(m_dim + compact, m_dim, b.tangent, k_dim) =
-          m.h.block(m_dim + from, m_dim, b.tangent, k_dim);
-      m.h.block(m_dim, m_dim + compact, k_dim, b.tangent) =
-          m.h.block(m_dim, m_dim + from, k_dim, b.tangent);
-      m.b.segment(m_dim + compact, b.tangent) = m.b.segment(m_dim + from, b.tangent);
+      // Row by row, column by column (towards lower indices): never overlapping.
+      for (int i = 0; i < b.tangent; ++i) {
+        m.h.row(m_dim + compact + i).segment(m_dim, k_dim) =
+            m.h.row(m_dim + from + i).segment(m_dim, k_dim);
+      }
+      for (int i = 0; i < b.tangent; ++i) {
+        m.h.col(m_dim + compact + i).segment(m_dim, k_dim) =
+            m.h.col(m_dim + from + i).segment(m_dim, k_dim);
+      }
+      for (int i = 0; i < b.tangent; ++i) {
+        m.b(m_dim + compact + i) = m.b(m_dim + from + i);
+      }
     }
     b.offset = m_dim + compact;
     compact += b.tangent;
