@@ -13,7 +13,7 @@ endfunction()
 gici_room_tests(core DEPS gici_core gici_alloc_counter gici_geographiclib)
 gici_room_tests(hal DEPS gici_hal gici_hal_linux gici_alloc_counter)
 gici_room_tests(host DEPS gici_sim gici_alloc_counter)
-gici_room_tests(drivers DEPS gici_drivers gici_sim gici_alloc_counter)
+gici_room_tests(drivers DEPS gici_drivers gici_sim gici_hal_linux gici_alloc_counter)
 gici_room_tests(estimator DEPS gici_estimator gici_alloc_counter)
 gici_room_tests(firmware DEPS gici_firmware gici_sim gici_replay gici_alloc_counter)
 gici_room_tests(tools DEPS gici_eval gici_drivers_solution)
@@ -34,4 +34,6 @@ file(GLOB GICI_REALDATA_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/re
 if(GICI_REALDATA_SOURCES AND "realdata" IN_LIST GICI_TEST_ROOMS)
   gici_test(gici_realdata_tests SOURCES ${GICI_REALDATA_SOURCES}
             DEPS gici_tool_pos gici_alloc_counter LABELS realdata)
+  # The gici-pos command-line tests run the real binary.
+  add_dependencies(gici_realdata_tests gici-pos)
 endif()

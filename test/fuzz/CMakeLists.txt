@@ -139,3 +139,16 @@ gici_fuzzer(solution_nmea_fuzz
   INCLUDES ${CMAKE_SOURCE_DIR}/drivers/solution/include
   DEPS gici_core
   SEEDS streams/ubx_20080526.ubx gins-walk/gnss_1730.ubx)
+
+# NTRIP reply parser. Seeds: caster replies around the head of the real RTCM 3
+# capture (ntrip_seeds.sh).
+gici_fuzzer(ntrip_response_fuzz
+  SOURCES ntrip_response_fuzz.cpp ${CMAKE_SOURCE_DIR}/drivers/ntrip/src/protocol.cpp
+  INCLUDES ${CMAKE_SOURCE_DIR}/drivers/ntrip/include
+  DEPS gici_core)
+add_custom_target(ntrip_response_fuzz_replies
+  sh ${CMAKE_CURRENT_SOURCE_DIR}/ntrip_seeds.sh ${GICI_SHARED_DATA_DIR}
+     ${CMAKE_CURRENT_BINARY_DIR}/seeds/ntrip_response_fuzz
+  COMMENT "Seed replies for ntrip_response_fuzz")
+add_dependencies(ntrip_response_fuzz_replies ntrip_response_fuzz_seeds)
+add_dependencies(ntrip_response_fuzz ntrip_response_fuzz_replies)
