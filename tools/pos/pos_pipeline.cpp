@@ -16,6 +16,8 @@
 #include "gici/rinex/nav_reader.hpp"
 #include "gici/rinex/obs_reader.hpp"
 #include "gici/rinex/text_source.hpp"
+#include "gici/solution/nmea.hpp"
+#include "gici/solution/tum_file.hpp"
 
 namespace gici::pos {
 namespace {
@@ -66,6 +68,137 @@ void remove_excluded(ObsEpoch& epoch, const std::vector<SatId>& excluded) {
     ++kept;
   }
   epoch.num_sats = kept;
+}
+
+// Where solutions go: the .pos writer, or NMEA / TUM lines into a file.
+class SolutionSink {
+ public:
+  static Result<std::unique_ptr<SolutionSink>> open(const PosOptions& options,
+                                                    const solution::PosHeader& header,
+                                                    std::optional<Eigen::Vector3d> tum_origin) {
+    auto sink = std::unique_ptr<SolutionSink>(new SolutionSink());
+    sink->format_ = options.output_format;
+    sink->path_ = options.output;
+    sink->tum_origin_ = tum_origin;
+    for (GnssSystem s : kAllSystems) {
+      if (options.spp.systems[static_cast<std::size_t>(s)])
+        sink->nmea_.systems_mask |= solution::nmea::system_bit(s);
+    }
+    if (sink->format_ == OutputFormat::kPos) {
+      auto writer = solution::PosFileWriter::open(options.output, header, options.format);
+      if (!writer.ok())
+        return writer.error();
+      sink->pos_ = std::move(*writer);
+      return sink;
+    }
+    sink->file_ = std::fopen(options.output.c_str(), "wb");
+    if (sink->file_ == nullptr)
+      return make_error(Errc::kIo, "{}: cannot open for writing", options.output);
+    return sink;
+  }
+  ~SolutionSink() {
+    if (file_ != nullptr)
+      std::fclose(file_);
+  }
+  SolutionSink(const SolutionSink&) = delete;
+  SolutionSink& operator=(const SolutionSink&) = delete;
+
+  Status write(const NavSolution& s, double residual_rms_m) {
+    switch (format_) {
+      case OutputFormat::kPos:
+        return pos_->write(s);
+      case OutputFormat::kNmea: {
+        for (int k = 0; k < 3; ++k) {
+          auto n = k == 0   ? solution::nmea::encode_gga(s, nmea_, buffer_)
+                   : k == 1 ? solution::nmea::encode_rmc(s, nmea_, buffer_)
+                            : solution::nmea::encode_gst(s, residual_rms_m, nmea_, buffer_);
+          if (!n.ok())
+            return make_error(n.error().code(), "{}: {}", path_, n.error().message());
+          GICI_RETURN_IF_ERROR(put(std::string_view(buffer_.data(), *n)));
+        }
+        return Status::success();
+      }
+      case OutputFormat::kTum: {
+        if (!tum_origin_)
+          tum_origin_ = s.position_ecef_m;
+        if (!tum_header_written_) {
+          auto header = solution::format_tum_header(solution::TumFrame::kEnu, *tum_origin_);
+          if (!header.ok())
+            return header.error();
+          GICI_RETURN_IF_ERROR(put(*header));
+          tum_header_written_ = true;
+        }
+        auto n =
+            solution::format_tum_record(s, solution::TumFrame::kEnu, *tum_origin_, tum_, buffer_);
+        if (!n.ok())
+          return make_error(n.error().code(), "{}: {}", path_, n.error().message());
+        return put(std::string_view(buffer_.data(), *n));
+      }
+    }
+    return Status::success();
+  }
+
+  Status close() {
+    if (format_ == OutputFormat::kPos)
+      return pos_->close();
+    std::FILE* f = file_;
+    file_ = nullptr;
+    if (std::fclose(f) != 0)
+      return make_error(Errc::kIo, "{}: write failed on close", path_);
+    return Status::success();
+  }
+
+ private:
+  SolutionSink() = default;
+  Status put(std::string_view text) {
+    if (std::fwrite(text.data(), 1, text.size(), file_) != text.size())
+      return make_error(Errc::kIo, "{}: write failed", path_);
+    return Status::success();
+  }
+
+  OutputFormat format_ = OutputFormat::kPos;
+  std::string path_;
+  std::optional<solution::PosFileWriter> pos_;
+  std::FILE* file_ = nullptr;
+  solution::nmea::EncodeOptions nmea_{0};
+  solution::TumWriteOptions tum_;
+  std::optional<Eigen::Vector3d> tum_origin_;
+  bool tum_header_written_ = false;
+  std::array<char, 512> buffer_{};
+};
+
+// "[#########-----------]  45.2 %  2880/6371 epochs  10:51:30 GPST"
+void draw_progress(std::uint64_t done, std::uint64_t total, std::uint64_t solutions, GpsTime t) {
+  constexpr int kWidth = 30;
+  const double fraction =
+      total > 0 ? std::min(1.0, static_cast<double>(done) / static_cast<double>(total)) : 0.0;
+  char bar[kWidth + 1];
+  const int filled = static_cast<int>(fraction * kWidth + 0.5);
+  for (int i = 0; i < kWidth; ++i)
+    bar[i] = i < filled ? '#' : '-';
+  bar[kWidth] = '\0';
+  const CivilTime c = t.to_civil();
+  std::fprintf(stderr, "\r[%s] %5.1f %%  %llu/%llu epochs, %llu solutions  %02d:%02d:%02lld GPST ",
+               bar, 100.0 * fraction, static_cast<unsigned long long>(done),
+               static_cast<unsigned long long>(total), static_cast<unsigned long long>(solutions),
+               c.hour, c.minute, static_cast<long long>(c.second_ns / 1'000'000'000));
+  std::fflush(stderr);
+}
+
+Result<std::uint64_t> count_epochs(const std::string& path) {
+  auto reader = rinex::ObsReader::open(path);
+  if (!reader.ok())
+    return reader.error();
+  auto epoch = std::make_unique<ObsEpoch>();
+  std::uint64_t n = 0;
+  for (;;) {
+    auto more = (*reader)->read_epoch(*epoch);
+    if (!more.ok())
+      return more.error();
+    if (!*more)
+      return n;
+    ++n;
+  }
 }
 
 }  // namespace
@@ -208,6 +341,12 @@ Result<RunSummary> run(const PosOptions& options) {
   if (!options.sp3.empty() && summary.precise_satellites == 0)
     return make_error(Errc::kInvalidArgument, "{}: no satellite positions in the SP3 files",
                       options.sp3.front());
+  if (!options.sp3.empty() && options.antex.empty() &&
+      options.missing_antenna == gnss::MissingAntenna::kReject) {
+    return make_error(Errc::kInvalidArgument,
+                      "SP3 orbits are centres of mass: give the satellite antenna offsets "
+                      "(--antex FILE) or use them as they are (--missing-sat-antenna com)");
+  }
   if (options.sp3.empty() && (!options.clock.empty() || !options.antex.empty()))
     return make_error(Errc::kInvalidArgument,
                       "clock or ANTEX files given without SP3 orbits (--sp3)");
@@ -263,9 +402,19 @@ Result<RunSummary> run(const PosOptions& options) {
                                              : std::string("off"));
   header.other.emplace_back(
       "orbits", options.sp3.empty() ? std::string("broadcast") : std::string("precise (SP3)"));
-  auto writer = solution::PosFileWriter::open(options.output, header, options.format);
+  auto writer = SolutionSink::open(options, header,
+                                   options.mode == Mode::kRtd
+                                       ? std::optional<Eigen::Vector3d>(summary.base_position)
+                                       : std::nullopt);
   if (!writer.ok())
     return writer.error();
+  std::uint64_t total_epochs = 0;
+  if (options.progress) {
+    auto counted = count_epochs(summary.rover);
+    if (!counted.ok())
+      return counted.error();
+    total_epochs = *counted;
+  }
 
   gnss::SppSolver solver(options.spp);
   gnss::CodeSmootherConfig smoothing;
@@ -342,23 +491,19 @@ Result<RunSummary> run(const PosOptions& options) {
         out.quality = SolutionQuality::kDgps;
         out.age_s = (epoch->time - base_epoch->time).to_seconds();
       }
-      GICI_RETURN_IF_ERROR(writer->write(out));
+      GICI_RETURN_IF_ERROR((*writer)->write(out, sol.residual_rms_m));
       ++summary.solutions;
     }
     if (options.progress && Clock::now() - last_progress > std::chrono::milliseconds(100)) {
       last_progress = Clock::now();
-      const CivilTime c = epoch->time.to_civil();
-      std::fprintf(
-          stderr,
-          "\rgici-pos: %llu epochs, %llu solutions, at %04d/%02d/%02d %02d:%02d:%02lld GPST",
-          static_cast<unsigned long long>(summary.epochs),
-          static_cast<unsigned long long>(summary.solutions), c.year, c.month, c.day, c.hour,
-          c.minute, static_cast<long long>(c.second_ns / 1'000'000'000));
+      draw_progress(summary.epochs, total_epochs, summary.solutions, epoch->time);
     }
   }
-  if (options.progress)
-    std::fprintf(stderr, "\r%80s\r", "");
-  GICI_RETURN_IF_ERROR(writer->close());
+  if (options.progress) {
+    draw_progress(summary.epochs, total_epochs, summary.solutions, epoch->time);
+    std::fputc('\n', stderr);
+  }
+  GICI_RETURN_IF_ERROR((*writer)->close());
   summary.total_s = seconds_since(start);
   return summary;
 }

@@ -19,6 +19,11 @@ namespace gici::pos {
 
 enum class Mode : std::uint8_t { kSpp, kRtd };
 
+// pos: RTKLIB .pos; nmea: GGA, RMC and GST per solution; tum: TUM trajectory
+// (GPST seconds, ENU about the base position in rtd mode, else about the
+// first solution).
+enum class OutputFormat : std::uint8_t { kPos, kNmea, kTum };
+
 struct PosOptions {
   Mode mode = Mode::kSpp;
   std::vector<std::string> inputs;  // any order; types detected from content
@@ -38,7 +43,10 @@ struct PosOptions {
   std::vector<std::string> antex;
   gnss::MissingAntenna missing_antenna = gnss::MissingAntenna::kReject;
   solution::PosFormat format;
-  bool progress = false;  // a progress line on stderr
+  OutputFormat output_format = OutputFormat::kPos;
+  // A progress bar on stderr (the caller decides: a terminal and no -q). The
+  // rover file is read once ahead to count its epochs.
+  bool progress = false;
 };
 
 enum class InputKind : std::uint8_t { kObservation, kNavigation };

@@ -1,0 +1,123 @@
+#include "pos_config.hpp"
+
+#include <array>
+#include <cstdio>
+
+#include "gici/core/constants.hpp"
+
+namespace gici::pos {
+namespace {
+
+Status check_member(std::string_view option, const std::string& value,
+                    std::initializer_list<std::string_view> allowed) {
+  for (std::string_view a : allowed) {
+    if (value == a)
+      return Status::success();
+  }
+  std::string list;
+  for (std::string_view a : allowed) {
+    if (!list.empty())
+      list += " | ";
+    list += a;
+  }
+  return make_error(Errc::kInvalidArgument, "{}: '{}' is not one of {}", option, value, list);
+}
+
+}  // namespace
+
+void describe(config::Visitor& v, PosArgs& a) {
+  v.field("mode", a.mode);
+  v.field("systems", a.systems);
+  v.field("elevation-mask", a.elevation_mask_deg, config::RealRange{0.0, 90.0});
+  v.field("frequencies", a.frequencies);
+  v.field("smoothing", a.smoothing_s, config::RealRange{0.0, 3600.0});
+  v.field("exclude", a.exclude);
+  v.field("coordinates", a.coordinates);
+  v.field("time-format", a.time_format);
+  v.field("base-position", a.base_position);
+  v.field("max-base-age", a.max_base_age_s, config::RealRange{0.0, 3600.0});
+  v.field("sp3", a.sp3);
+  v.field("clk", a.clk);
+  v.field("antex", a.antex);
+  v.field("missing-sat-antenna", a.missing_sat_antenna);
+  v.field("output", a.output);
+  v.field("output-format", a.output_format);
+  v.field("quiet", a.quiet);
+  v.field("inputs", a.inputs);
+}
+
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> items;
+  std::size_t at = 0;
+  while (at <= text.size()) {
+    const std::size_t comma = text.find(',', at);
+    const std::size_t end = comma == std::string::npos ? text.size() : comma;
+    if (end > at)
+      items.push_back(text.substr(at, end - at));
+    if (comma == std::string::npos)
+      break;
+    at = comma + 1;
+  }
+  return items;
+}
+
+Result<PosOptions> to_options(const PosArgs& a) {
+  PosOptions o;
+  GICI_RETURN_IF_ERROR(check_member("--mode", a.mode, {"spp", "rtd"}));
+  GICI_RETURN_IF_ERROR(check_member("--frequencies", a.frequencies, {"L1", "L1L2"}));
+  GICI_RETURN_IF_ERROR(check_member("--coordinates", a.coordinates, {"llh", "xyz"}));
+  GICI_RETURN_IF_ERROR(check_member("--time-format", a.time_format, {"calendar", "week"}));
+  GICI_RETURN_IF_ERROR(
+      check_member("--missing-sat-antenna", a.missing_sat_antenna, {"reject", "com"}));
+  GICI_RETURN_IF_ERROR(check_member("--output-format", a.output_format, {"pos", "nmea", "tum"}));
+  if (!(a.elevation_mask_deg >= 0.0 && a.elevation_mask_deg <= 90.0))
+    return make_error(Errc::kInvalidArgument, "--elevation-mask: {} is outside 0..90 deg",
+                      a.elevation_mask_deg);
+  o.mode = a.mode == "rtd" ? Mode::kRtd : Mode::kSpp;
+  o.inputs = split_list(a.inputs);
+  o.output = a.output;
+  o.smoothing_s = a.smoothing_s;
+  o.max_base_age_s = a.max_base_age_s;
+  if (!a.base_position.empty()) {
+    double x = 0, y = 0, z = 0;
+    char tail = 0;
+    if (std::sscanf(a.base_position.c_str(), "%lf,%lf,%lf%c", &x, &y, &z, &tail) != 3)
+      return make_error(Errc::kInvalidArgument,
+                        "--base-position: expected X,Y,Z in metres (got '{}')", a.base_position);
+    o.base_position = Eigen::Vector3d(x, y, z);
+  }
+  o.spp.systems.fill(false);
+  for (char letter : a.systems) {
+    auto system = system_from_rinex_letter(letter);
+    if (!system.ok())
+      return make_error(Errc::kInvalidArgument, "--systems: '{}' is not a system letter (GRECJSI)",
+                        letter);
+    o.spp.systems[static_cast<std::size_t>(*system)] = true;
+  }
+  o.spp.elevation_mask_rad = a.elevation_mask_deg * kDegToRad;
+  o.spp.frequencies =
+      a.frequencies == "L1" ? gnss::SppFrequencies::kSingle : gnss::SppFrequencies::kIonosphereFree;
+  for (const std::string& item : split_list(a.exclude)) {
+    auto sat = parse_sat_id(item);
+    if (!sat.ok())
+      return make_error(Errc::kInvalidArgument, "--exclude: '{}' is not a satellite such as G01",
+                        item);
+    o.excluded.push_back(*sat);
+  }
+  o.sp3 = split_list(a.sp3);
+  o.clock = split_list(a.clk);
+  o.antex = split_list(a.antex);
+  o.missing_antenna = a.missing_sat_antenna == "com" ? gnss::MissingAntenna::kNoOffset
+                                                     : gnss::MissingAntenna::kReject;
+  o.format.coordinates =
+      a.coordinates == "llh" ? solution::PosCoordinates::kLlh : solution::PosCoordinates::kXyz;
+  o.format.time_format = a.time_format == "calendar" ? solution::PosTimeFormat::kCalendar
+                                                     : solution::PosTimeFormat::kWeekTow;
+  o.format.velocity = true;
+  o.output_format = a.output_format == "nmea"  ? OutputFormat::kNmea
+                    : a.output_format == "tum" ? OutputFormat::kTum
+                                               : OutputFormat::kPos;
+  return o;
+}
+
+}  // namespace gici::pos

@@ -1,0 +1,65 @@
+// gici-pos settings as the command line and the YAML file (-c CONFIG.yaml)
+// give them: one key per long option, same name, same values. The file is
+// read first; options given on the command line override it.
+//
+//   mode: rtd                 # --mode
+//   systems: GEJ              # --systems
+//   elevation-mask: 15        # --elevation-mask (deg)
+//   frequencies: L1           # --frequencies L1 | L1L2
+//   smoothing: 300            # --smoothing (s)
+//   exclude: G01,E12          # --exclude
+//   coordinates: llh          # --coordinates llh | xyz
+//   time-format: calendar     # --time-format calendar | week
+//   base-position: X,Y,Z      # --base-position (m)
+//   max-base-age: 30          # --max-base-age (s)
+//   sp3: a.SP3.gz,b.SP3.gz    # --sp3 (a list: comma-separated paths)
+//   clk: c.CLK.gz             # --clk
+//   antex: igs14.atx          # --antex
+//   missing-sat-antenna: reject  # --missing-sat-antenna reject | com
+//   output: out.pos           # -o / --output
+//   output-format: pos        # --output-format pos | nmea | tum
+//   quiet: false              # -q / --quiet
+//   inputs: rover.obs,nav.rnx # the positional inputs (command-line inputs replace them)
+//
+// Unknown keys, wrong types and values out of range are errors naming the
+// file, the line and the key (core/config_yaml.hpp).
+#pragma once
+
+#include <string>
+
+#include "gici/core/config.hpp"
+#include "gici/core/result.hpp"
+#include "pos_pipeline.hpp"
+
+namespace gici::pos {
+
+struct PosArgs {
+  std::string mode = "spp";
+  std::string systems = "GREC";
+  double elevation_mask_deg = 15.0;
+  std::string frequencies = "L1";
+  double smoothing_s = 300.0;
+  std::string exclude;
+  std::string coordinates = "llh";
+  std::string time_format = "calendar";
+  std::string base_position;
+  double max_base_age_s = 30.0;
+  std::string sp3;
+  std::string clk;
+  std::string antex;
+  std::string missing_sat_antenna = "reject";
+  std::string output;
+  std::string output_format = "pos";
+  bool quiet = false;
+  std::string inputs;
+};
+
+void describe(config::Visitor& v, PosArgs& args);
+
+// Comma-separated list; empty items are dropped.
+std::vector<std::string> split_list(const std::string& text);
+
+// The run's options from the settings (kInvalidArgument naming the option).
+Result<PosOptions> to_options(const PosArgs& args);
+
+}  // namespace gici::pos
