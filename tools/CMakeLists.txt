@@ -1,6 +1,7 @@
 # tools: host commands and benchmarks (everything but firmware).
 add_subdirectory(pos)
 add_subdirectory(eval)
+add_subdirectory(convert)
 if(GICI_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
