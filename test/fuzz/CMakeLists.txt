@@ -152,3 +152,22 @@ add_custom_target(ntrip_response_fuzz_replies
   COMMENT "Seed replies for ntrip_response_fuzz")
 add_dependencies(ntrip_response_fuzz_replies ntrip_response_fuzz_seeds)
 add_dependencies(ntrip_response_fuzz ntrip_response_fuzz_replies)
+
+# u-blox UBX framer + decoder (the GPS LNAV subframes go through the OEM4 LNAV decoder).
+file(GLOB GICI_UBX_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/drivers/ubx/src/*.cpp)
+gici_fuzzer(ubx_decoder_fuzz
+  SOURCES ubx_decoder_fuzz.cpp ${GICI_UBX_SOURCES} ${GICI_OEM4_SOURCES}
+  INCLUDES ${CMAKE_SOURCE_DIR}/drivers/ubx/include ${CMAKE_SOURCE_DIR}/drivers/tersus/include
+  DEPS gici_core
+  SEEDS gins-walk/gnss_1730.ubx streams/ubx_20080526.ubx)
+
+# gici-pos job files (YAML). No job file exists in the shared data: the seed
+# is the documented key set, test/fuzz/pos_config_seed.yaml.
+gici_fuzzer(pos_config_fuzz
+  SOURCES pos_config_fuzz.cpp ${CMAKE_SOURCE_DIR}/tools/pos/pos_config.cpp
+  INCLUDES ${CMAKE_SOURCE_DIR}/tools/pos ${CMAKE_SOURCE_DIR}/estimator/gnss/include
+           ${CMAKE_SOURCE_DIR}/drivers/solution/include
+  DEPS gici_core)
+add_custom_command(TARGET pos_config_fuzz_seeds POST_BUILD
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/pos_config_seed.yaml
+          ${CMAKE_CURRENT_BINARY_DIR}/seeds/pos_config_fuzz/)

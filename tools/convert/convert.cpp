@@ -47,6 +47,18 @@ void note_error(Summary& summary, std::string_view message) {
     summary.first_errors.emplace_back(message);
 }
 
+// Counts one frame's decode outcome (when `count`: the counting pass).
+void count_frame(Summary& summary, std::uint64_t offset, const Status& status, bool count) {
+  if (status.ok() || !count)
+    return;
+  if (status.error().code() == Errc::kUnsupported) {
+    ++summary.unsupported;
+  } else {
+    ++summary.decode_errors;
+    note_error(summary, fmt::format("offset {}: {}", offset, status.error().message()));
+  }
+}
+
 // Collects what a pass over a stream delivers: on the first pass the header
 // (observation types, station) and the navigation data; on the second the
 // epochs, written as they come.
@@ -126,15 +138,7 @@ class RtcmPass final : public rtcm3::FrameSink, public rtcm3::DecoderHandler {
       ++summary_.frames;
       ++summary_.messages[std::to_string(frame.message_number)];
     }
-    const Status status = decoder_.decode(frame.payload, *this);
-    if (!status && count_) {
-      if (status.error().code() == Errc::kUnsupported) {
-        ++summary_.unsupported;
-      } else {
-        ++summary_.decode_errors;
-        note_error(summary_, fmt::format("offset {}: {}", frame.offset, status.error().message()));
-      }
-    }
+    count_frame(summary_, frame.offset, decoder_.decode(frame.payload, *this), count_);
   }
   void on_drop(const rtcm3::DropEvent& event) override {
     if (!count_)
@@ -297,15 +301,7 @@ class UbxPass final : public ubx::FrameSink, public ubx::Handler {
       ++summary_.frames;
       ++summary_.messages[ubx_name(frame.msg_class, frame.msg_id)];
     }
-    const Status status = decoder_.decode(frame);
-    if (!status && count_) {
-      if (status.error().code() == Errc::kUnsupported) {
-        ++summary_.unsupported;
-      } else {
-        ++summary_.decode_errors;
-        note_error(summary_, fmt::format("offset {}: {}", frame.offset, status.error().message()));
-      }
-    }
+    count_frame(summary_, frame.offset, decoder_.decode(frame), count_);
   }
   void on_drop(const ubx::DropEvent& event) override {
     if (!count_)

@@ -70,8 +70,8 @@ Error nav_error(Decoder::State& s, Error error) {
 // GPS / QZSS LNAV
 // ---------------------------------------------------------------------------
 // IS-GPS-200 table 20-XIV: data bits d1..d24 that enter each parity bit.
-constexpr std::array<std::uint32_t, 6> kParityMasks = {0x3B1F34, 0x1D8F9A, 0x2EC7CD,
-                                                       0x1763E6, 0x2BB1F3, 0x0B7A89};
+constexpr std::array<std::uint32_t, 6> kParityMasks = {0xEC7CD2, 0x763E69, 0xBB1F34,
+                                                       0x5D8F9A, 0xAEC7CD, 0x2DEA27};
 
 std::uint32_t parity_of(std::uint32_t data, std::uint32_t d29, std::uint32_t d30) noexcept {
   std::uint32_t parity = 0;
