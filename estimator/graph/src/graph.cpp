@@ -62,6 +62,9 @@ struct Graph::Marginalizer {
         hmm_inv(Eigen::MatrixXd::Zero(capacity, capacity)),
         pad(Eigen::MatrixXd::Zero(round_up(capacity), round_up(capacity))),
         vec(Eigen::VectorXd::Zero(capacity)) {
+    // Reserved first: a solver built with a size only has no valid state to copy
+    // (Eigen leaves its info field unset), so it must never be relocated.
+    solvers.reserve(static_cast<std::size_t>(round_up(capacity) / kEigenBucket));
     for (int n = kEigenBucket; n <= round_up(capacity); n += kEigenBucket) {
       solvers.emplace_back(n);
     }
