@@ -1,6 +1,7 @@
 // Reading YAML into configuration structs: a Visitor that walks the parsed
 // document alongside the struct's description and records every rejection
 // with the position of the offending key.
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -297,17 +298,71 @@ Error syntax_error(std::string_view source_name, const YAML::ParserException& e)
                     e.msg);
 }
 
+// Counts documents without building them. Used instead of YAML::LoadAll,
+// which in yaml-cpp 0.7 never returns on some malformed input (a leading
+// ',': the parser reports an empty document again and again without
+// consuming the token; fixed upstream after 0.8). Found by pos_config_fuzz.
+class DocumentCounter final : public YAML::EventHandler {
+ public:
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    if (++count == 2)
+      second = mark;
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { node(mark); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override { node(mark); }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                const std::string&) override {
+    node(mark);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    node(mark);
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {
+    node(mark);
+  }
+  void OnMapEnd() override {}
+  int count = 0;
+  YAML::Mark second;  // where the second document's first node starts
+
+ private:
+  void node(const YAML::Mark& mark) {
+    if (count == 2 && !second_node_seen_) {
+      second = mark;
+      second_node_seen_ = true;
+    }
+  }
+  bool second_node_seen_ = false;
+};
+
 // The single document of `yaml_text` (a null node for an empty text).
 Result<YAML::Node> parse_document(std::string_view yaml_text, std::string_view source_name) {
-  std::vector<YAML::Node> documents = YAML::LoadAll(std::string(yaml_text));
-  if (documents.empty())
-    return YAML::Node();
-  if (documents.size() > 1) {
-    const Position at = position_of(documents[1].Mark());
-    return make_error(Errc::kParse, "{}:{}:{}: expected a single YAML document (got {})",
-                      source_name, at.line, at.column, documents.size());
+  const std::string text(yaml_text);
+  {
+    // A bounded number of documents is looked at: one is right, more are an error.
+    constexpr int kMaxCounted = 64;
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    DocumentCounter counter;
+    while (counter.count <= kMaxCounted && parser.HandleNextDocument(counter)) {
+    }
+    if (counter.count > 1) {
+      const Position at = position_of(counter.second);
+      if (counter.count > kMaxCounted) {
+        return make_error(Errc::kParse,
+                          "{}:{}:{}: expected a single YAML document (got more than {})",
+                          source_name, at.line, at.column, kMaxCounted);
+      }
+      return make_error(Errc::kParse, "{}:{}:{}: expected a single YAML document (got {})",
+                        source_name, at.line, at.column, counter.count);
+    }
+    if (counter.count == 0)
+      return YAML::Node();
   }
-  return documents.front();
+  return YAML::Load(text);
 }
 
 }  // namespace
