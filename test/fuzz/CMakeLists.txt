@@ -160,6 +160,13 @@ gici_fuzzer(ubx_decoder_fuzz
   INCLUDES ${CMAKE_SOURCE_DIR}/drivers/ubx/include ${CMAKE_SOURCE_DIR}/drivers/tersus/include
   DEPS gici_core
   SEEDS gins-walk/gnss_1730.ubx streams/ubx_20080526.ubx)
+add_custom_target(ubx_decoder_fuzz_records
+  python3 ${CMAKE_CURRENT_SOURCE_DIR}/ubx_seed_records.py ${GICI_SHARED_DATA_DIR}
+     ${CMAKE_CURRENT_BINARY_DIR}/seeds/ubx_decoder_fuzz gins-walk/gnss_1730.ubx
+     streams/ubx_20080526.ubx
+  COMMENT "Record-mode seeds for ubx_decoder_fuzz")
+add_dependencies(ubx_decoder_fuzz_records ubx_decoder_fuzz_seeds)
+add_dependencies(ubx_decoder_fuzz ubx_decoder_fuzz_records)
 
 # gici-pos job files (YAML). No job file exists in the shared data: the seed
 # is the documented key set, test/fuzz/pos_config_seed.yaml.
