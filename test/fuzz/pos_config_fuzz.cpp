@@ -1,0 +1,60 @@
+// gici-pos job file (YAML, tools/pos/pos_config.hpp) on arbitrary bytes: load
+// into the settings, then turn them into run options. Either step may reject
+// the input; neither may crash, and a loaded file must give the same settings
+// when written back and loaded again. That last check is made for text that
+// is valid UTF-8 only: strings with other bytes do not survive
+// config::to_yaml() -> load() (the YAML emitter's business; open, see
+// docs/formats.md).
+#include <cstdint>
+#include <cstdlib>
+#include <string_view>
+
+#include "gici/core/config_yaml.hpp"
+#include "pos_config.hpp"
+
+namespace {
+
+bool valid_utf8(std::string_view s) {
+  std::size_t i = 0;
+  while (i < s.size()) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    const std::size_t n = c < 0x80           ? 1
+                          : (c >> 5) == 0x6  ? 2
+                          : (c >> 4) == 0xE  ? 3
+                          : (c >> 3) == 0x1E ? 4
+                                             : 0;
+    if (n == 0 || i + n > s.size())
+      return false;
+    for (std::size_t k = 1; k < n; ++k) {
+      if ((static_cast<unsigned char>(s[i + k]) >> 6) != 0x2)
+        return false;
+    }
+    i += n;
+  }
+  return true;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  using namespace gici;
+  const std::string_view text(reinterpret_cast<const char*>(data), size);
+  pos::PosArgs args;
+  if (!config::load(text, "fuzz.yaml", args).ok())
+    return 0;
+  auto options = pos::to_options(args);
+  if (options.ok() && options->spp.elevation_mask_rad < 0.0)
+    std::abort();
+  if (!valid_utf8(text))
+    return 0;
+  auto yaml = config::to_yaml(args);
+  if (!yaml.ok())
+    return 0;  // e.g. a value the writer cannot represent
+  pos::PosArgs again;
+  if (!config::load(*yaml, "fuzz-again.yaml", again).ok())
+    std::abort();
+  if (again.inputs != args.inputs || again.systems != args.systems ||
+      again.elevation_mask_deg != args.elevation_mask_deg || again.quiet != args.quiet)
+    std::abort();
+  return 0;
+}

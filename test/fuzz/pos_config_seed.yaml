@@ -1,0 +1,19 @@
+# gici-pos job file: the keys of docs/configuration.md
+mode: rtd
+systems: GEJ
+elevation-mask: 15
+frequencies: L1
+smoothing: 300
+exclude: G01,E12
+coordinates: llh
+time-format: calendar
+base-position: -3959400.631,3385704.533,3667523.111
+max-base-age: 30
+sp3: GRG0MGXFIN_20201760000_01D_15M_ORB.SP3.gz,GRG0MGXFIN_20201770000_01D_15M_ORB.SP3.gz
+clk: GRG0MGXFIN_20201770000_01D_30S_CLK.CLK.gz
+antex: sat_rcv_igs05subset_GR_2020177.atx
+missing-sat-antenna: com
+output: kamakura_rtd.pos
+output-format: tum
+quiet: false
+inputs: SEPT265G.21O,3034265G.21O,SEPT2650.21P
