@@ -130,7 +130,7 @@ Status decode_raw(Decoder::State& s, std::span<const std::uint8_t> p) {
   GICI_RETURN_IF_ERROR(check_length(s, "RXM-RAW", p.size(), 8 + 24 * count));
   const std::int32_t tow_ms = load<std::int32_t>(p, 0);
   const std::int16_t week = load<std::int16_t>(p, 4);
-  if (tow_ms < 0 || tow_ms >= 604800000 || week <= 0) {
+  if (tow_ms < 0 || tow_ms >= 604800000 || week <= 0 || week > 9999) {
     return fail(
         s, DecodeFailure::kInvalidValue,
         make_error(Errc::kOutOfRange, "{}: RXM-RAW: receiver time week {} tow {} ms invalid",
@@ -266,6 +266,11 @@ Status decode_tim_tp(Decoder::State& s, std::span<const std::uint8_t> p) {
     return fail(
         s, DecodeFailure::kInvalidValue,
         make_error(Errc::kOutOfRange, "{}: TIM-TP: towMS {} out of range", s.source, tp.tow_ms));
+  }
+  if (tp.week > 9999) {
+    return fail(
+        s, DecodeFailure::kInvalidValue,
+        make_error(Errc::kOutOfRange, "{}: TIM-TP: week {} out of range", s.source, tp.week));
   }
   if (tp.time_base == 0 && (tp.ref_info & 0x0F) == 0) {
     tp.gps_time = GpsTime::from_week_tow_ns(

@@ -168,3 +168,34 @@ TEST(UbxDecoder, GivenTheGinsWalkCaptureThenNavPvtCarriesTheFixNearTheRecordedPo
 
 }  // namespace
 }  // namespace gici::ubx::test
+
+namespace gici::ubx::test {
+namespace {
+
+// Found by ubx_decoder_fuzz: week numbers far beyond any real one (RXM-RAW's
+// int16 32767, TIM-TP's uint16 65535) overflowed the nanosecond time scale.
+TEST(UbxDecoder, GivenWeekNumbersBeyondAnyRealOneThenTheMessagesAreRejectedNotOverflowed) {
+  Collector out;
+  Decoder decoder(out, DecoderConfig{"test", std::nullopt});
+  Framer framer;
+  Bytes raw(8, 0);  // iTOW 0, week 32767, numSV 0
+  raw[4] = 0xFF;
+  raw[5] = 0x7F;
+  Bytes tp(16, 0);  // towMS 0, week 65535, GPS time base
+  tp[12] = 0xFF;
+  tp[13] = 0xFF;
+  Bytes stream = frame(0x02, 0x10, raw);
+  const Bytes tp_frame = frame(0x0D, 0x01, tp);
+  stream.insert(stream.end(), tp_frame.begin(), tp_frame.end());
+  framer.feed(stream, decoder);
+  framer.finish(decoder);
+  EXPECT_EQ(decoder.stats().frames, 2u);
+  EXPECT_EQ(decoder.stats().failures_of(DecodeFailure::kInvalidValue), 2u);
+  EXPECT_TRUE(out.epochs.empty());
+  ASSERT_TRUE(decoder.last_error().has_value());
+  EXPECT_NE(decoder.last_error()->message().find("TIM-TP: week 65535"), std::string_view::npos)
+      << decoder.last_error()->message();
+}
+
+}  // namespace
+}  // namespace gici::ubx::test
