@@ -18,7 +18,7 @@ build="${FUZZ_BUILD_DIR:-${root}/build/fuzz}"
 data="${GICI_SHARED_DATA_DIR:-${root}/../shared/data}"
 seconds="${FUZZ_SECONDS:-60}"
 max_len="${FUZZ_MAX_LEN:-16384}"
-seed="${FUZZ_SEED:-1}"
+fuzz_seed="${FUZZ_SEED:-1}"
 targets=(oem4_framer_fuzz oem4_logs_fuzz rtcm3_framer_fuzz rtcm3_decoder_fuzz rinex_obs_fuzz rinex_nav_fuzz crinex_fuzz products_sp3_fuzz products_clock_fuzz products_antex_fuzz products_sinex_fuzz products_bias_sinex_fuzz solution_pos_fuzz solution_nmea_fuzz ntrip_response_fuzz ubx_decoder_fuzz pos_config_fuzz)
 
 export CC=clang-14 CXX=clang++-14
@@ -46,7 +46,7 @@ run_target() {
   done
   local files; files=$(find "${seeds}" "${slices}" -type f | wc -l)
   if ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1" \
-     "${binary}" -seed="${seed}" -max_total_time="${seconds}" -max_len="${max_len}" -timeout=10 \
+     "${binary}" -seed="${fuzz_seed}" -max_total_time="${seconds}" -max_len="${max_len}" -timeout=10 \
        -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="${artifacts}/" \
        "${corpus}" "${seeds}" "${slices}" >"${log}" 2>&1; then
     { echo "=== ${target}: ${seconds} s, seeds ${files} files"
