@@ -89,8 +89,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--frequencies", args.frequencies,
                  "L1: single frequency with the broadcast ionosphere; L1L2: ionosphere-free "
-                 "combination of two frequencies (GPS L1/L2, Galileo E1/E5a, BeiDou B1I/B3I)")
-      ->check(CLI::IsMember({"L1", "L1L2"}))
+                 "combination of two frequencies (GPS L1/L2, Galileo E1/E5a, BeiDou B1I/B3I); "
+                 "L1L2L5: rtk with a third frequency (GPS/QZSS L5, Galileo E5a, BeiDou B3I) and "
+                 "the wide-lane cascade (spp as L1L2); 1, 2, 3: the same as L1, L1L2, L1L2L5")
+      ->check(CLI::IsMember({"L1", "L1L2", "L1L2L5", "1", "2", "3"}))
       ->capture_default_str();
   app.add_option("--smoothing", args.smoothing_s,
                  "Carrier smoothing window of the pseudoranges in seconds (0: off)")

@@ -66,7 +66,8 @@ std::vector<std::string> split_list(const std::string& text) {
 Result<PosOptions> to_options(const PosArgs& a) {
   PosOptions o;
   GICI_RETURN_IF_ERROR(check_member("--mode", a.mode, {"spp", "rtd", "rtk"}));
-  GICI_RETURN_IF_ERROR(check_member("--frequencies", a.frequencies, {"L1", "L1L2"}));
+  GICI_RETURN_IF_ERROR(
+      check_member("--frequencies", a.frequencies, {"L1", "L1L2", "L1L2L5", "1", "2", "3"}));
   GICI_RETURN_IF_ERROR(check_member("--coordinates", a.coordinates, {"llh", "xyz"}));
   GICI_RETURN_IF_ERROR(check_member("--time-format", a.time_format, {"calendar", "week"}));
   GICI_RETURN_IF_ERROR(
@@ -97,13 +98,15 @@ Result<PosOptions> to_options(const PosArgs& a) {
     o.spp.systems[static_cast<std::size_t>(*system)] = true;
   }
   o.spp.elevation_mask_rad = a.elevation_mask_deg * kDegToRad;
+  const bool single = a.frequencies == "L1" || a.frequencies == "1";
+  const bool triple = a.frequencies == "L1L2L5" || a.frequencies == "3";
   o.spp.frequencies =
-      a.frequencies == "L1" ? gnss::SppFrequencies::kSingle : gnss::SppFrequencies::kIonosphereFree;
+      single ? gnss::SppFrequencies::kSingle : gnss::SppFrequencies::kIonosphereFree;
   o.rtk.systems = o.spp.systems;
   o.rtk.systems[static_cast<std::size_t>(GnssSystem::kGlonass)] = false;  // not in the DD model
   o.rtk.elevation_mask_rad = o.spp.elevation_mask_rad;
   o.rtk.ar_min_elevation_rad = o.spp.elevation_mask_rad;
-  o.rtk.frequencies = a.frequencies == "L1" ? 1 : 2;
+  o.rtk.frequencies = single ? 1 : triple ? 3 : 2;
   o.rtk.kinematic = !a.static_rover;
   o.receiver_antex = a.rcv_antex;
   for (const std::string& item : split_list(a.exclude)) {

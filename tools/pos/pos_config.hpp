@@ -7,7 +7,7 @@
 //   rcv-antex: rcv.atx        # --rcv-antex (rtk: receiver antenna offsets)
 //   systems: GEJ              # --systems
 //   elevation-mask: 15        # --elevation-mask (deg)
-//   frequencies: L1           # --frequencies L1 | L1L2
+//   frequencies: L1           # --frequencies L1 | L1L2 | L1L2L5 (or 1 | 2 | 3)
 //   smoothing: 300            # --smoothing (s)
 //   exclude: G01,E12          # --exclude
 //   coordinates: llh          # --coordinates llh | xyz

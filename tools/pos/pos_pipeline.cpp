@@ -403,8 +403,9 @@ Result<RunSummary> run(const PosOptions& options) {
   header.elevation_mask_deg = options.spp.elevation_mask_rad * 180.0 / 3.14159265358979323846;
   header.navigation_systems = systems_text(options.spp);
   if (options.mode == Mode::kRtk) {
-    header.other.emplace_back("freqs",
-                              options.rtk.frequencies == 1 ? "L1/E1/B1I" : "L1+L2/E5b/B2I");
+    header.other.emplace_back("freqs", options.rtk.frequencies == 1   ? "L1/E1/B1I"
+                                       : options.rtk.frequencies == 2 ? "L1+L2/E5b/B2I"
+                                                                      : "L1+L2+L5/E5b+E5a/B2I+B3I");
     header.other.emplace_back("amb res", options.rtk.ambiguity_resolution
                                              ? "continuous, MLAMBDA, partial"
                                              : std::string("off"));
@@ -456,8 +457,11 @@ Result<RunSummary> run(const PosOptions& options) {
               continue;
             auto pco = antenna->pco_m(AntennaFrequency{s, static_cast<std::uint8_t>(band)});
             if (!pco.ok())
-              pco = antenna->pco_m(
-                  AntennaFrequency{GnssSystem::kGps, static_cast<std::uint8_t>(slot + 1)});
+              pco = antenna->pco_m(AntennaFrequency{
+                  GnssSystem::kGps,
+                  static_cast<std::uint8_t>(gnss::rtk_band(GnssSystem::kGps, slot))});
+            if (!pco.ok() && slot == 2)  // no L5 entry: L2's, the nearest carrier
+              pco = antenna->pco_m(AntennaFrequency{GnssSystem::kGps, 2});
             if (!pco.ok())
               return make_error(Errc::kNotFound, "{}: antenna '{}' has no offset for {} band {}",
                                 options.receiver_antex, name, system_name(s), band);

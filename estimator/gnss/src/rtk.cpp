@@ -44,11 +44,11 @@ int rtk_band(GnssSystem system, int slot) noexcept {
   switch (system) {
     case GnssSystem::kGps:
     case GnssSystem::kQzss:
-      return slot == 0 ? 1 : 2;
+      return slot == 0 ? 1 : slot == 1 ? 2 : 5;
     case GnssSystem::kGalileo:
-      return slot == 0 ? 1 : 7;
+      return slot == 0 ? 1 : slot == 1 ? 7 : 5;
     case GnssSystem::kBeidou:
-      return slot == 0 ? 2 : 7;
+      return slot == 0 ? 2 : slot == 1 ? 7 : 6;
     default:
       return 0;
   }
@@ -722,10 +722,13 @@ Result<RtkSolution> RtkSolver::update(const ObsEpoch& rover, const ObsEpoch& bas
     RtkAmbiguityInput::Group& out = input.groups[static_cast<std::size_t>(gi)];
     out.count = rec.count;
     out.factor = rec.phase_factor;
+    out.system = static_cast<GnssSystem>(rec.group / kRtkMaxFrequencies);
+    out.slot = rec.group % kRtkMaxFrequencies;
     for (int k = 0; k < rec.count; ++k) {
       const Meas& m = im.meas[static_cast<std::size_t>(rec.meas[static_cast<std::size_t>(k)])];
       out.blocks[static_cast<std::size_t>(k)] = im.ambiguity(m).block;
       out.elevation[static_cast<std::size_t>(k)] = m.elevation;
+      out.sat[static_cast<std::size_t>(k)] = sat_index(m.sat);
     }
   }
   RtkAmbiguityOutput ar_out;
@@ -741,6 +744,7 @@ Result<RtkSolution> RtkSolver::update(const ObsEpoch& rover, const ObsEpoch& bas
         const GroupRecord& rec =
             im.groups[static_cast<std::size_t>(ar_out.fixed_group[static_cast<std::size_t>(i)])];
         const int k = ar_out.fixed_sat[static_cast<std::size_t>(i)];
+        const int k_ref = ar_out.fixed_ref[static_cast<std::size_t>(i)];
         Ambiguity& a =
             im.ambiguity(im.meas[static_cast<std::size_t>(rec.meas[static_cast<std::size_t>(k)])]);
         if (a.held)
@@ -752,16 +756,27 @@ Result<RtkSolution> RtkSolver::update(const ObsEpoch& rover, const ObsEpoch& bas
         w(0, 0) = 1.0 / config_.hold_sigma_cycles;
         const double n_fix = ar_out.fixed_value[static_cast<std::size_t>(i)];
         GICI_RETURN_IF_ERROR(f->set(BlockKind::kVector, 1, std::span<const double>(&n_fix, 1), w));
-        const BlockId blocks[2] = {grp.blocks[0], grp.blocks[static_cast<std::size_t>(k)]};
+        const BlockId blocks[2] = {grp.blocks[static_cast<std::size_t>(k_ref)],
+                                   grp.blocks[static_cast<std::size_t>(k)]};
         auto r = g.add_residual(f, nullptr, blocks, &im.between_pool);
         if (!r.ok()) {
           im.between_pool.release(f);
           return r.error();
         }
         a.held = true;
-        a.hold_to = grp.blocks[0];
+        a.hold_to = grp.blocks[static_cast<std::size_t>(k_ref)];
         ++counters_.holds_added;
       }
+    }
+    sol.num_extra_wide_fixed = ar_out.num_extra_wide_fixed;
+    sol.num_wide_fixed = ar_out.num_wide_fixed;
+    if (!ar_out.fixed && ar_out.wide_lane_fixed) {
+      // The lanes fixed, the first frequency not: the float solution is the
+      // one conditioned on the lanes.
+      sol.wide_lane_fixed = true;
+      sol.position_ecef_m = ar_out.wide_lane_position;
+      sol.position_cov_ecef_m2 = ar_out.wide_lane_cov;
+      ++counters_.wide_lane_float_epochs;
     }
     if (ar_out.fixed) {
       sol.status = RtkStatus::kFixed;

@@ -54,17 +54,17 @@
 
 namespace gici::gnss {
 
-inline constexpr int kRtkMaxFrequencies = 2;
+inline constexpr int kRtkMaxFrequencies = 3;
 
-// RINEX band of a frequency slot: GPS/QZSS L1, L2; Galileo E1, E5b; BeiDou
-// B1I, B2I; 0 for systems RTK does not use.
+// RINEX band of a frequency slot: GPS/QZSS L1, L2, L5; Galileo E1, E5b, E5a;
+// BeiDou B1I, B2I, B3I; 0 for systems RTK does not use.
 int rtk_band(GnssSystem system, int slot) noexcept;
 
 struct RtkConfig {
   // GPS, GLONASS, Galileo, BeiDou, QZSS, SBAS, NavIC. GLONASS is never used.
   std::array<bool, kNumSystems> systems{true, false, true, true, true, false, false};
   double elevation_mask_rad = 15.0 * 3.14159265358979323846 / 180.0;
-  int frequencies = 2;  // 1: L1/E1/B1I only, 2: plus L2/E5b/B2I
+  int frequencies = 2;  // 1: L1/E1/B1I only, 2: plus L2/E5b/B2I, 3: plus L5/E5a/B3I
   // Per-receiver noise sigma^2 = a^2 + b^2 / sin^2(el).
   double code_sigma_a_m = 0.3;
   double code_sigma_b_m = 0.3;
@@ -102,6 +102,14 @@ struct RtkConfig {
   double hold_sigma_cycles = 0.01;
   double ar_min_elevation_rad = 15.0 * 3.14159265358979323846 / 180.0;
   AmbiguityConfig ar;
+  // Three frequencies: the cascade extra-wide lane, wide lane, then the first
+  // frequency (rtk_ambiguity.cpp; wide_lane.hpp has the transform). The lanes
+  // are resolved with wide_lane_ar; a fixed lane's DD phase residual of its
+  // combination at the conditioned position must stay below
+  // wide_lane_check_cycles of its wavelength. false: one MLAMBDA over all DDs.
+  bool wide_lane_cascade = true;
+  AmbiguityConfig wide_lane_ar{.min_fixed = 2};
+  double wide_lane_check_cycles = 0.25;
   // Receiver antenna phase-centre offsets (east, north, up, m) per system and
   // frequency slot, of the rover and of the base (zero: not applied). Code
   // and phase of a receiver are referred to its ARP: obs + e . d, with e the
@@ -123,7 +131,12 @@ struct RtkSolution {
   int num_satellites = 0;  // satellites with at least one DD
   int num_dd_code = 0;
   int num_dd_phase = 0;
-  int num_fixed = 0;   // DD ambiguities fixed
+  int num_fixed = 0;  // DD ambiguities fixed
+  // Cascade (frequencies 3): lanes fixed this epoch; wide_lane_fixed: the
+  // float position is the one conditioned on them (Q stays float).
+  int num_extra_wide_fixed = 0;
+  int num_wide_fixed = 0;
+  bool wide_lane_fixed = false;
   double ratio = 0.0;  // of the ambiguity validation, capped at 999.9
   double age_s = 0.0;
   double solve_time_s = 0.0;  // graph solves of the epoch (wall)
@@ -148,6 +161,18 @@ struct RtkCounters {
   std::uint64_t covariance_failed = 0;
   std::uint64_t holds_added = 0;
   std::uint64_t no_ephemeris = 0;  // satellite-epochs
+  // The cascade (frequencies 3): stage attempts, stages that fixed lanes,
+  // stages that found no validated fix, fixed lanes whose combination's
+  // residual failed wide_lane_check_cycles (the lanes dropped), and float
+  // epochs given at the wide-lane-conditioned position.
+  std::uint64_t ewl_attempts = 0;
+  std::uint64_t ewl_fixed = 0;
+  std::uint64_t ewl_rejected = 0;
+  std::uint64_t wl_attempts = 0;
+  std::uint64_t wl_fixed = 0;
+  std::uint64_t wl_rejected = 0;
+  std::uint64_t lane_check_rejected = 0;
+  std::uint64_t wide_lane_float_epochs = 0;
 };
 
 class RtkSolver {
