@@ -25,6 +25,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "gici/core/imu.hpp"
@@ -81,6 +82,13 @@ struct ImuResidualJacobians {
 
 class Preintegration {
  public:
+  // One kept integration step: constant specific force and rate over dt.
+  struct Step {
+    double dt;
+    Eigen::Vector3d accel;
+    Eigen::Vector3d gyro;
+  };
+
   explicit Preintegration(const PreintegrationConfig& config = {});
 
   // Starts an empty interval linearised at `bias`.
@@ -102,6 +110,9 @@ class Preintegration {
   [[nodiscard]] int sample_count() const noexcept { return static_cast<int>(samples_.size()); }
   [[nodiscard]] const ImuBias& linearisation_bias() const noexcept { return inc_.bias; }
   [[nodiscard]] const Increments& increments() const noexcept { return inc_; }
+  // The kept steps, oldest first (what reintegrate() integrates again).
+  [[nodiscard]] std::span<const Step> steps() const noexcept { return samples_; }
+  [[nodiscard]] int capacity() const noexcept { return static_cast<int>(samples_.capacity()); }
 
   // Increments at the linearisation point.
   [[nodiscard]] const Eigen::Matrix3d& delta_r() const noexcept { return inc_.delta_r; }
@@ -133,11 +144,6 @@ class Preintegration {
                                   const ImuBias& bias_j) const noexcept;
 
  private:
-  struct Step {
-    double dt;
-    Eigen::Vector3d accel;
-    Eigen::Vector3d gyro;
-  };
   void integrate(const Step& step) noexcept;
   void clear_increments(const ImuBias& bias) noexcept;
   PreintegrationConfig config_;

@@ -1,0 +1,176 @@
+// Loosely coupled GNSS/INS on the sliding-window factor graph.
+//
+// Inputs: IMU samples in the body frame (forward-right-down for a car; the
+// mounting rotation is the caller's), in time order, and GNSS solutions
+// (position with its covariance, optionally velocity with its covariance)
+// of the antenna, stamped on the same clock. Output: the state of the IMU,
+// at any time from the newest graph state to the newest IMU sample.
+//
+// Initialisation, in stages that the status reports:
+//   kAligning        waiting for the IMU to be at rest for
+//                    static_alignment_s: roll, pitch and gyro bias from a
+//                    static coarse alignment (alignment.hpp). Rest is judged
+//                    on the IMU's own scatter.
+//   kHeadingPending  roll and pitch known and carried by the gyros (bias
+//                    removed, earth rotation accounted for); the heading is
+//                    not observable yet. The first GNSS epoch with velocity and a
+//                    horizontal speed of at least heading_min_speed_m_s sets
+//                    the heading: the body's forward axis is turned about the
+//                    local vertical onto the velocity's direction (a car moving
+//                    forward without side slip; reversing out of a parking bay
+//                    at that moment gives a heading off by 180 degrees).
+//   kConverging      states in the graph; fewer than window_size GNSS epochs
+//                    since the heading was set (GICI's rule that states are not
+//                    to be trusted until the yaw is observed is this status).
+//   kNavigating      the window has been filled with GNSS-constrained states.
+//   kDeadReckoning   no GNSS epoch for more than gnss_timeout_s: the output
+//                    is the IMU propagation of the last estimate.
+//
+// The graph (gici/estimator/graph): one state per GNSS epoch with blocks p
+// (3), q (4) and sb (9: velocity, gyro bias, accelerometer bias) as in
+// imu_factor.hpp, joined by pre-integration factors; a GNSS position factor
+// and, when enabled and present, a GNSS velocity factor (gnss_factors.hpp)
+// per GNSS state; priors on the first state. When no GNSS epoch comes for
+// max_imu_interval_s + max_gnss_delay_s, a state without GNSS is added
+// max_imu_interval_s after the newest state (no solve is needed: the
+// propagation is its optimum), so that no pre-integration interval outgrows
+// its storage during outages and an epoch up to max_gnss_delay_s late still
+// lands after the newest state. A GNSS epoch at the time of such a state joins it. When the
+// window is full the oldest state is marginalised into the prior.
+//
+// A GNSS epoch may arrive late: any time after the IMU has passed it, as
+// long as it is newer than the newest state. The pre-integration since the
+// newest state keeps its steps; they are split at the epoch's time (the step
+// straddling it is cut in two) and the rest integrated again from the new
+// state. An epoch at or before the newest state is refused (counted).
+//
+// Outliers: after a solve, a GNSS position whose whitened residual norm
+// exceeds position_outlier_chi (sqrt of a chi-square quantile, 3 degrees of
+// freedom) is taken out and the epoch solved again (counted); its velocity
+// likewise.
+//
+// Memory: every buffer is sized at create(); add_imu(), add_gnss() and
+// state_at() allocate nothing of ours (Ceres allocates inside Solve and per
+// residual block added, as graph.hpp says).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+
+#include "gici/core/imu.hpp"
+#include "gici/core/result.hpp"
+#include "gici/estimator/graph/graph.hpp"
+#include "gici/estimator/ins/alignment.hpp"
+#include "gici/estimator/ins/imu_model.hpp"
+#include "gici/estimator/ins/preintegration.hpp"
+
+namespace gici::ins {
+
+struct GnssFix {
+  BoardTime t;                                                // the IMU's clock
+  Eigen::Vector3d position_ecef_m = Eigen::Vector3d::Zero();  // antenna
+  Eigen::Matrix3d position_cov_m2 = Eigen::Matrix3d::Identity();
+  bool has_velocity = false;
+  Eigen::Vector3d velocity_ecef_m_s = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d velocity_cov_m2_s2 = Eigen::Matrix3d::Identity();
+};
+
+struct LcConfig {
+  PreintegrationConfig preintegration;                         // noise, samples per interval
+  Eigen::Vector3d lever_arm_body_m = Eigen::Vector3d::Zero();  // IMU -> antenna
+  bool use_velocity = true;
+  // Floors on the GNSS standard deviations (a receiver's formal sigmas of
+  // an RTK fix are optimistic).
+  double position_sigma_floor_m = 0.02;
+  double velocity_sigma_floor_m_s = 0.02;
+  double position_outlier_chi = 6.0;  // sqrt of chi^2(3) at about 1 - 1e-7
+  double velocity_outlier_chi = 6.0;
+  // Graph.
+  int window_size = 10;
+  int max_iterations = 10;
+  double max_solver_time_s = 0.05;
+  double max_imu_interval_s = 1.0;  // longest interval without a state
+  double max_gnss_delay_s = 0.5;    // latest a GNSS epoch may arrive and still be used
+  double gnss_timeout_s = 1.5;      // past this without GNSS: dead reckoning
+  // Initialisation.
+  StaticAlignmentConfig alignment;
+  double static_alignment_s = 5.0;
+  double heading_min_speed_m_s = 3.0;
+  // Priors on the first state (standard deviations).
+  double initial_attitude_sigma_rad = 5.0 * 3.14159265358979323846 / 180.0;
+  double initial_velocity_sigma_m_s = 0.5;
+  double initial_gyro_bias_sigma_rad_s = 50.0 / 3600.0 * 3.14159265358979323846 / 180.0;
+  double initial_accel_bias_sigma_m_s2 = 0.2;
+};
+
+enum class LcStatus : std::uint8_t {
+  kAligning,
+  kHeadingPending,
+  kConverging,
+  kNavigating,
+  kDeadReckoning,
+};
+const char* to_string(LcStatus status) noexcept;
+
+struct LcOutput {
+  BoardTime t;
+  LcStatus status = LcStatus::kAligning;
+  NavState state;  // of the IMU
+  ImuBias bias;
+  Eigen::Vector3d antenna_position_ecef_m = Eigen::Vector3d::Zero();
+  double since_gnss_s = 0.0;  // from the newest GNSS-constrained state to t
+};
+
+struct LcCounters {
+  std::uint64_t imu_samples = 0;
+  std::uint64_t imu_refused = 0;  // out of order, duplicate, non-finite, gap too long
+  std::uint64_t imu_gaps = 0;     // steps longer than 50 ms bridged
+  std::uint64_t gnss_epochs = 0;
+  std::uint64_t gnss_used = 0;
+  std::uint64_t gnss_before_heading = 0;  // used for alignment only
+  std::uint64_t gnss_too_old = 0;         // at or before the newest state: refused
+  std::uint64_t gnss_ahead_of_imu = 0;    // queued (kept until the IMU passes it)
+  std::uint64_t position_outliers = 0;
+  std::uint64_t velocity_outliers = 0;
+  std::uint64_t imu_only_states = 0;
+  std::uint64_t solves = 0;
+  std::uint64_t solve_failures = 0;
+  std::uint64_t reintegrations = 0;
+  std::uint64_t alignments = 0;
+  std::uint64_t alignment_retries = 0;  // alignment windows refused for motion
+};
+
+class LcEstimator {
+ public:
+  static Result<std::unique_ptr<LcEstimator>> create(const LcConfig& config);
+  ~LcEstimator();
+  LcEstimator(const LcEstimator&) = delete;
+  LcEstimator& operator=(const LcEstimator&) = delete;
+
+  // Samples strictly increasing in time. A refused sample is counted and
+  // reported; the estimator carries on with the next.
+  Status add_imu(const ImuSample& sample);
+  // An epoch newer than the newest state. Processed at once when the IMU
+  // has passed its time, else kept (one epoch) until it has.
+  Status add_gnss(const GnssFix& fix);
+
+  [[nodiscard]] LcStatus status() const noexcept;
+  // The state at t, newest state <= t <= newest IMU sample; false before the
+  // heading is set or outside that span.
+  bool state_at(BoardTime t, LcOutput* out) const noexcept;
+  // At the newest IMU sample.
+  bool latest(LcOutput* out) const noexcept;
+
+  [[nodiscard]] const LcCounters& counters() const noexcept;
+  [[nodiscard]] const graph::Graph& graph() const noexcept;
+  [[nodiscard]] const LcConfig& config() const noexcept { return config_; }
+
+ private:
+  struct Impl;
+  explicit LcEstimator(const LcConfig& config);
+  LcConfig config_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace gici::ins

@@ -1,0 +1,749 @@
+#include "gici/estimator/ins/loose_coupling.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <optional>
+#include <vector>
+
+#include "gici/core/geodesy.hpp"
+#include "gici/estimator/graph/factors.hpp"
+#include "gici/estimator/ins/earth.hpp"
+#include "gici/estimator/ins/gnss_factors.hpp"
+#include "gici/estimator/ins/imu_factor.hpp"
+#include "gici/estimator/ins/so3.hpp"
+
+namespace gici::ins {
+namespace {
+
+constexpr double kSplitTolerance_s = 1e-9;
+// Longest piece a long IMU step (a gap) is integrated in.
+constexpr double kMaxStep_s = 0.05;
+
+Eigen::Vector3d to_vector(const std::array<double, 3>& a) noexcept {
+  return {a[0], a[1], a[2]};
+}
+
+// Integrates the steps of `src` covering its first `duration` seconds into
+// `head` and the rest into `tail` (either may be null), both linearised at
+// `bias`; the step straddling the cut is split in two. Returns the gyro
+// reading of the step at the cut.
+Eigen::Vector3d split_steps(const Preintegration& src, double duration, const ImuBias& bias,
+                            Preintegration* head, Preintegration* tail) noexcept {
+  if (head != nullptr)
+    head->reset(bias);
+  if (tail != nullptr)
+    tail->reset(bias);
+  Eigen::Vector3d cut_gyro = Eigen::Vector3d::Zero();
+  bool have_cut = false;
+  double acc = 0.0;
+  for (const Preintegration::Step& s : src.steps()) {
+    const double end = acc + s.dt;
+    if (end <= duration + kSplitTolerance_s) {
+      if (head != nullptr)
+        (void)head->add(s.dt, s.accel, s.gyro);
+      if (!have_cut && end >= duration - kSplitTolerance_s) {
+        cut_gyro = s.gyro;
+        have_cut = true;
+      }
+    } else if (acc < duration - kSplitTolerance_s) {
+      if (head != nullptr)
+        (void)head->add(duration - acc, s.accel, s.gyro);
+      if (tail != nullptr)
+        (void)tail->add(end - duration, s.accel, s.gyro);
+      cut_gyro = s.gyro;
+      have_cut = true;
+    } else {
+      if (tail != nullptr)
+        (void)tail->add(s.dt, s.accel, s.gyro);
+      if (!have_cut) {
+        cut_gyro = s.gyro;
+        have_cut = true;
+      }
+    }
+    acc = end;
+  }
+  return cut_gyro;
+}
+
+graph::SqrtInformation diagonal_sqrt_information(std::initializer_list<double> sigmas) {
+  graph::SqrtInformation w = graph::SqrtInformation::Zero();
+  int i = 0;
+  for (const double s : sigmas) {
+    w(i, i) = 1.0 / s;
+    ++i;
+  }
+  return w;
+}
+
+Eigen::Matrix3d floored(const Eigen::Matrix3d& cov, double sigma_floor) {
+  Eigen::Matrix3d c = 0.5 * (cov + cov.transpose());
+  for (int i = 0; i < 3; ++i)
+    c(i, i) = std::max(c(i, i), sigma_floor * sigma_floor);
+  return c;
+}
+
+}  // namespace
+
+const char* to_string(LcStatus status) noexcept {
+  switch (status) {
+    case LcStatus::kAligning:
+      return "aligning";
+    case LcStatus::kHeadingPending:
+      return "heading-pending";
+    case LcStatus::kConverging:
+      return "converging";
+    case LcStatus::kNavigating:
+      return "navigating";
+    case LcStatus::kDeadReckoning:
+      return "dead-reckoning";
+  }
+  return "unknown";
+}
+
+struct LcEstimator::Impl {
+  enum class Stage : std::uint8_t { kAligning, kHeadingPending, kGraph };
+
+  explicit Impl(const LcConfig& c)
+      : config(c),
+        pending(c.preintegration),
+        head(c.preintegration),
+        tail(c.preintegration),
+        scratch(c.preintegration),
+        imu_pool(c.window_size + 4),
+        position_pool(c.window_size + 4),
+        velocity_pool(c.window_size + 4),
+        prior_pool(8) {
+    align_buffer.reserve(static_cast<std::size_t>(c.preintegration.max_samples));
+  }
+
+  LcConfig config;
+  LcCounters counters;
+  Stage stage = Stage::kAligning;
+  std::unique_ptr<graph::Graph> graph;
+
+  // IMU.
+  bool have_imu = false;
+  ImuSample last_imu;
+  std::vector<ImuSample> align_buffer;
+  // Steps since `pending_start` (the newest state, or in kHeadingPending the
+  // time of `attitude`), linearised at pending's bias.
+  Preintegration pending, head, tail;
+  mutable Preintegration scratch;
+  BoardTime pending_start;
+
+  // kHeadingPending: attitude (body -> ECEF) at pending_start, gyro bias.
+  Eigen::Matrix3d attitude = Eigen::Matrix3d::Identity();
+  ImuBias aligned_bias;
+
+  // GNSS.
+  std::optional<GnssFix> queued;
+  std::optional<GnssFix> last_fix;  // for the latitude of the alignment
+  bool have_gnss_state = false;
+  BoardTime newest_gnss_t;
+  std::uint64_t gnss_states = 0;
+
+  // Graph.
+  graph::StateId newest;
+  graph::FactorPool<ImuFactor> imu_pool;
+  graph::FactorPool<GnssPositionFactor> position_pool;
+  graph::FactorPool<GnssVelocityFactor> velocity_pool;
+  graph::FactorPool<graph::PseudoMeasurementFactor> prior_pool;
+
+  Status init_graph() {
+    graph::GraphConfig g;
+    g.window_size = config.window_size;
+    g.max_satellites = 1;
+    g.max_frequencies = 1;
+    g.max_blocks_per_state = 3;
+    g.extra_blocks = 0;
+    g.max_residuals = config.window_size * 4 + 8;
+    g.max_priors = 2;
+    g.max_marginal_dimension = 64;
+    g.max_residual_size = 15;
+    g.max_blocks_per_residual = 6;
+    g.max_iterations = config.max_iterations;
+    g.max_solver_time_s = config.max_solver_time_s;
+    g.linear_solver = ceres::DENSE_NORMAL_CHOLESKY;
+    auto created = graph::Graph::create(g);
+    if (!created)
+      return created.error();
+    graph = std::move(*created);
+    return Status::success();
+  }
+
+  // --- Blocks of a state -------------------------------------------------------
+  struct Blocks {
+    graph::BlockId p, q, sb;
+  };
+  Blocks blocks_of(graph::StateId s) const noexcept {
+    const auto b = graph->state_blocks(s);
+    return {b[0], b[1], b[2]};
+  }
+  void read_state(graph::StateId s, NavState* state, ImuBias* bias) const noexcept {
+    const Blocks b = blocks_of(s);
+    unpack_state(graph->values(b.p), graph->values(b.q), graph->values(b.sb), state, bias);
+  }
+
+  // --- Alignment -----------------------------------------------------------------
+  void try_align() {
+    if (align_buffer.empty() || !last_fix)
+      return;
+    const double span = (align_buffer.back().t - align_buffer.front().t).to_seconds();
+    if (span < config.static_alignment_s && align_buffer.size() < align_buffer.capacity())
+      return;
+    const Geodetic geo = ecef_to_geodetic(last_fix->position_ecef_m);
+    auto aligned = align_static(align_buffer, geo.lat_rad, std::nullopt, config.alignment);
+    if (!aligned) {
+      // Moving: slide the window by half.
+      ++counters.alignment_retries;
+      align_buffer.erase(align_buffer.begin(), align_buffer.begin() + static_cast<std::ptrdiff_t>(
+                                                                          align_buffer.size() / 2));
+      return;
+    }
+    ++counters.alignments;
+    attitude = rotation_ecef_to_enu(geo).transpose() * aligned->r_nb;
+    aligned_bias = ImuBias{aligned->gyro_bias_rad_s, Eigen::Vector3d::Zero()};
+    pending_start = align_buffer.back().t;
+    pending.reset(aligned_bias);
+    align_buffer.clear();
+    stage = Stage::kHeadingPending;
+  }
+
+  // Carries the heading-pending attitude forward when its interval is long.
+  // Carries the heading-pending attitude forward to `cut` (inside the
+  // pending interval) when the interval grows long.
+  void fold_attitude(BoardTime cut) noexcept {
+    const double dt = (cut - pending_start).to_seconds();
+    split_steps(pending, dt, aligned_bias, &head, &tail);
+    attitude = earth_rotation_over(head.duration_s()).transpose() * attitude * head.delta_r();
+    pending_start = cut;
+    pending.reset(aligned_bias);
+    for (const Preintegration::Step& st : tail.steps())
+      (void)pending.add(st.dt, st.accel, st.gyro);
+  }
+
+  // Where an interval without GNSS is cut: max_imu_interval_s after its
+  // start, so that an epoch up to max_gnss_delay_s late still finds its
+  // interval open; the end of the interval when the storage is full.
+  BoardTime interval_cut(bool storage_full) const noexcept {
+    if (storage_full)
+      return last_imu.t;
+    return pending_start + Duration::from_seconds(config.max_imu_interval_s);
+  }
+  bool interval_due() const noexcept {
+    return pending.duration_s() >= config.max_imu_interval_s + config.max_gnss_delay_s;
+  }
+
+  // --- IMU -------------------------------------------------------------------------
+  Status add_step(const ImuSample& from, const ImuSample& to) {
+    const double dt = (to.t - from.t).to_seconds();
+    const Eigen::Vector3d a = 0.5 * (to_vector(from.accel_m_s2) + to_vector(to.accel_m_s2));
+    const Eigen::Vector3d w = 0.5 * (to_vector(from.gyro_rad_s) + to_vector(to.gyro_rad_s));
+    const int pieces = static_cast<int>(std::ceil(dt / kMaxStep_s - 1e-9));
+    if (pieces > 1)
+      ++counters.imu_gaps;
+    for (int i = 0; i < std::max(pieces, 1); ++i) {
+      if (pending.sample_count() >= pending.capacity()) {
+        if (stage == Stage::kHeadingPending) {
+          fold_attitude(interval_cut(true));
+        } else {
+          Status s = add_imu_only_state(interval_cut(true));
+          if (!s.ok())
+            return s;
+        }
+      }
+      const Status s = pending.add(dt / std::max(pieces, 1), a, w);
+      if (!s.ok())
+        return s;
+    }
+    return Status::success();
+  }
+
+  Status on_imu(const ImuSample& sample) {
+    for (int i = 0; i < 3; ++i) {
+      if (!std::isfinite(sample.accel_m_s2[static_cast<std::size_t>(i)]) ||
+          !std::isfinite(sample.gyro_rad_s[static_cast<std::size_t>(i)])) {
+        ++counters.imu_refused;
+        return make_error(Errc::kInvalidArgument, "LC: IMU sample at {} s is not finite",
+                          sample.t.since_epoch().to_seconds());
+      }
+    }
+    if (have_imu && !(sample.t > last_imu.t)) {
+      ++counters.imu_refused;
+      return make_error(Errc::kInvalidArgument,
+                        "LC: IMU sample at {:.6f} s is not after the previous one ({:.6f} s)",
+                        sample.t.since_epoch().to_seconds(), last_imu.t.since_epoch().to_seconds());
+    }
+    ++counters.imu_samples;
+    if (stage == Stage::kAligning) {
+      if (align_buffer.size() >= align_buffer.capacity())
+        align_buffer.erase(align_buffer.begin());
+      align_buffer.push_back(sample);
+      last_imu = sample;
+      have_imu = true;
+      try_align();
+      return Status::success();
+    }
+    const ImuSample previous = last_imu;
+    last_imu = sample;
+    have_imu = true;
+    Status s = add_step(previous, sample);
+    if (!s.ok())
+      return s;
+    if (stage == Stage::kHeadingPending) {
+      if (interval_due() && !queued)
+        fold_attitude(interval_cut(false));
+    } else if (interval_due() && !queued) {
+      s = add_imu_only_state(interval_cut(false));
+      if (!s.ok())
+        return s;
+    }
+    if (queued && !(queued->t > last_imu.t)) {
+      const GnssFix fix = *queued;
+      queued.reset();
+      return process_fix(fix);
+    }
+    return Status::success();
+  }
+
+  // --- GNSS ------------------------------------------------------------------------
+  Status on_gnss(const GnssFix& fix) {
+    ++counters.gnss_epochs;
+    if (!fix.position_ecef_m.allFinite() || !fix.position_cov_m2.allFinite() ||
+        (fix.has_velocity &&
+         (!fix.velocity_ecef_m_s.allFinite() || !fix.velocity_cov_m2_s2.allFinite())))
+      return make_error(Errc::kInvalidArgument, "LC: GNSS epoch at {:.3f} s is not finite",
+                        fix.t.since_epoch().to_seconds());
+    if (stage == Stage::kAligning) {
+      last_fix = fix;
+      ++counters.gnss_before_heading;
+      try_align();
+      return Status::success();
+    }
+    if (stage == Stage::kGraph && fix.t == graph->state_time(newest).value() && !newest_has_gnss) {
+      // The epoch of a state added without GNSS: it joins that state.
+      last_fix = fix;
+      Status s = add_gnss_factors(fix, newest_gyro);
+      if (!s.ok())
+        return s;
+      mark_gnss_state(fix.t);
+      solve();
+      screen_outliers();
+      refresh_pending();
+      return Status::success();
+    }
+    if (stage == Stage::kGraph && !(fix.t > graph->state_time(newest).value())) {
+      ++counters.gnss_too_old;
+      return make_error(Errc::kOutOfRange,
+                        "LC: GNSS epoch at {:.3f} s is not after the newest state ({:.3f} s)",
+                        fix.t.since_epoch().to_seconds(),
+                        graph->state_time(newest).value().since_epoch().to_seconds());
+    }
+    if (stage == Stage::kHeadingPending && fix.t < pending_start) {
+      ++counters.gnss_too_old;
+      return make_error(Errc::kOutOfRange, "LC: GNSS epoch at {:.3f} s is older than the attitude",
+                        fix.t.since_epoch().to_seconds());
+    }
+    if (fix.t > last_imu.t) {
+      if (queued) {
+        // Two epochs ahead of the IMU: the older one goes first, by itself.
+        ++counters.gnss_too_old;
+        queued = fix;
+        return make_error(Errc::kOutOfRange,
+                          "LC: GNSS epoch at {:.3f} s replaced an earlier one still waiting for "
+                          "the IMU",
+                          fix.t.since_epoch().to_seconds());
+      }
+      ++counters.gnss_ahead_of_imu;
+      queued = fix;
+      return Status::success();
+    }
+    return process_fix(fix);
+  }
+
+  Status process_fix(const GnssFix& fix) {
+    last_fix = fix;
+    if (stage == Stage::kHeadingPending)
+      return try_heading(fix);
+    return add_gnss_state(fix);
+  }
+
+  Status try_heading(const GnssFix& fix) {
+    ++counters.gnss_before_heading;
+    if (!fix.has_velocity)
+      return Status::success();
+    const Geodetic geo = ecef_to_geodetic(fix.position_ecef_m);
+    const Eigen::Matrix3d c_ne = rotation_ecef_to_enu(geo);  // ECEF -> ENU
+    const Eigen::Vector3d v_enu = c_ne * fix.velocity_ecef_m_s;
+    const Eigen::Vector2d vh(v_enu.x(), v_enu.y());
+    if (vh.norm() < config.heading_min_speed_m_s)
+      return Status::success();
+    // Attitude at the epoch.
+    const double dt = (fix.t - pending_start).to_seconds();
+    const Eigen::Vector3d gyro = split_steps(pending, dt, aligned_bias, &head, &tail);
+    const Eigen::Matrix3d r_eb =
+        earth_rotation_over(head.duration_s()).transpose() * attitude * head.delta_r();
+    const Eigen::Vector3d forward = c_ne * r_eb.col(0);
+    const Eigen::Vector2d fh(forward.x(), forward.y());
+    if (fh.norm() < 0.3)
+      return Status::success();  // forward axis near vertical: not a car
+    const double delta = std::atan2(fh.x() * vh.y() - fh.y() * vh.x(), fh.dot(vh));
+    const Eigen::Matrix3d turn =
+        c_ne.transpose() * Eigen::AngleAxisd(delta, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+        c_ne;
+    NavState s0;
+    s0.r_eb = turn * r_eb;
+    s0.p_m = fix.position_ecef_m - s0.r_eb * config.lever_arm_body_m;
+    s0.v_m_s = fix.velocity_ecef_m_s;
+    const ImuBias b0 = aligned_bias;
+
+    // First state with its priors.
+    auto state = graph->append_state(fix.t);
+    if (!state)
+      return state.error();
+    newest = *state;
+    double p[3], q[4], sb[9];
+    pack_state(s0, b0, p, q, sb);
+    auto bp = graph->add_block(newest, graph::BlockKind::kVector, std::span<const double>(p, 3));
+    auto bq =
+        graph->add_block(newest, graph::BlockKind::kQuaternion, std::span<const double>(q, 4));
+    auto bsb = graph->add_block(newest, graph::BlockKind::kVector, std::span<const double>(sb, 9));
+    if (!bp || !bq || !bsb)
+      return make_error(Errc::kOverflow, "LC: graph blocks exhausted");
+    const double att = 0.5 * config.initial_attitude_sigma_rad;  // tangent is half the angle
+    const double vs = config.initial_velocity_sigma_m_s;
+    const double gs = config.initial_gyro_bias_sigma_rad_s;
+    const double as = config.initial_accel_bias_sigma_m_s2;
+    Status s = add_prior(*bq, graph::BlockKind::kQuaternion, 4, q,
+                         diagonal_sqrt_information({att, att, att}));
+    if (!s.ok())
+      return s;
+    s = add_prior(*bsb, graph::BlockKind::kVector, 9, sb,
+                  diagonal_sqrt_information({vs, vs, vs, gs, gs, gs, as, as, as}));
+    if (!s.ok())
+      return s;
+    s = add_gnss_factors(fix, gyro);
+    if (!s.ok())
+      return s;
+    stage = Stage::kGraph;
+    pending_start = fix.t;
+    pending.reset(b0);
+    for (const Preintegration::Step& st : tail.steps())
+      (void)pending.add(st.dt, st.accel, st.gyro);
+    gnss_states = 0;
+    mark_gnss_state(fix.t);
+    solve();
+    return Status::success();
+  }
+
+  Status add_prior(graph::BlockId block, graph::BlockKind kind, int ambient, const double* z,
+                   const graph::SqrtInformation& w) {
+    graph::PseudoMeasurementFactor* f = prior_pool.acquire();
+    if (f == nullptr)
+      return make_error(Errc::kOverflow, "LC: prior factors exhausted");
+    Status s =
+        f->set(kind, ambient, std::span<const double>(z, static_cast<std::size_t>(ambient)), w);
+    if (!s.ok())
+      return s;
+    const graph::BlockId ids[1] = {block};
+    auto r = graph->add_residual(f, nullptr, ids, &prior_pool);
+    if (!r)
+      return r.error();
+    return Status::success();
+  }
+
+  graph::ResidualId last_position, last_velocity;
+
+  Status add_gnss_factors(const GnssFix& fix, const Eigen::Vector3d& gyro) {
+    const Blocks b = blocks_of(newest);
+    last_position = {};
+    last_velocity = {};
+    last_position_factor = nullptr;
+    last_velocity_factor = nullptr;
+    GnssPositionFactor* pf = position_pool.acquire();
+    if (pf == nullptr)
+      return make_error(Errc::kOverflow, "LC: position factors exhausted");
+    Status s =
+        pf->set(fix.position_ecef_m, floored(fix.position_cov_m2, config.position_sigma_floor_m),
+                config.lever_arm_body_m);
+    if (!s.ok()) {
+      position_pool.release(pf);
+      return s;
+    }
+    const graph::BlockId pids[2] = {b.p, b.q};
+    auto rp = graph->add_residual(pf, nullptr, pids, &position_pool);
+    if (!rp)
+      return rp.error();
+    last_position = *rp;
+    last_position_factor = pf;
+    if (config.use_velocity && fix.has_velocity) {
+      GnssVelocityFactor* vf = velocity_pool.acquire();
+      if (vf == nullptr)
+        return make_error(Errc::kOverflow, "LC: velocity factors exhausted");
+      s = vf->set(fix.velocity_ecef_m_s,
+                  floored(fix.velocity_cov_m2_s2, config.velocity_sigma_floor_m_s),
+                  config.lever_arm_body_m, gyro);
+      if (!s.ok()) {
+        velocity_pool.release(vf);
+        return s;
+      }
+      const graph::BlockId vids[2] = {b.q, b.sb};
+      auto rv = graph->add_residual(vf, nullptr, vids, &velocity_pool);
+      if (!rv)
+        return rv.error();
+      last_velocity = *rv;
+      last_velocity_factor = vf;
+    }
+    return Status::success();
+  }
+
+  // A new state at newest + head.duration, joined to the newest by `head`.
+  Status append_from(const Preintegration& interval, BoardTime t) {
+    if (graph->full()) {
+      Status m = graph->marginalize_oldest();
+      if (!m.ok())
+        return m;
+    }
+    NavState si;
+    ImuBias bi;
+    read_state(newest, &si, &bi);
+    const Blocks b_i = blocks_of(newest);
+    const NavState sj = interval.predict(si, bi);
+    auto state = graph->append_state(t);
+    if (!state)
+      return state.error();
+    double p[3], q[4], sb[9];
+    pack_state(sj, bi, p, q, sb);
+    auto bp = graph->add_block(*state, graph::BlockKind::kVector, std::span<const double>(p, 3));
+    auto bq =
+        graph->add_block(*state, graph::BlockKind::kQuaternion, std::span<const double>(q, 4));
+    auto bsb = graph->add_block(*state, graph::BlockKind::kVector, std::span<const double>(sb, 9));
+    if (!bp || !bq || !bsb)
+      return make_error(Errc::kOverflow, "LC: graph blocks exhausted");
+    ImuFactor* f = imu_pool.acquire();
+    if (f == nullptr)
+      return make_error(Errc::kOverflow, "LC: IMU factors exhausted");
+    Status s = f->set(interval);
+    if (!s.ok()) {
+      imu_pool.release(f);
+      return s;
+    }
+    const graph::BlockId ids[6] = {b_i.p, b_i.q, b_i.sb, *bp, *bq, *bsb};
+    auto r = graph->add_residual(f, nullptr, ids, &imu_pool);
+    if (!r)
+      return r.error();
+    newest = *state;
+    return Status::success();
+  }
+
+  Status add_imu_only_state(BoardTime cut) {
+    const double dt = (cut - pending_start).to_seconds();
+    const ImuBias bias = pending.linearisation_bias();
+    newest_gyro = split_steps(pending, dt, bias, &head, &tail);
+    if (head.sample_count() == 0)
+      return Status::success();
+    Status s = append_from(head, cut);
+    if (!s.ok())
+      return s;
+    ++counters.imu_only_states;
+    newest_has_gnss = false;
+    pending_start = cut;
+    NavState sn;
+    ImuBias bn;
+    read_state(newest, &sn, &bn);
+    pending.reset(bn);
+    for (const Preintegration::Step& st : tail.steps())
+      (void)pending.add(st.dt, st.accel, st.gyro);
+    return Status::success();
+  }
+
+  Status add_gnss_state(const GnssFix& fix) {
+    const double dt = (fix.t - pending_start).to_seconds();
+    const ImuBias bias = pending.linearisation_bias();
+    const Eigen::Vector3d gyro = split_steps(pending, dt, bias, &head, &tail);
+    if (head.sample_count() == 0)
+      return make_error(Errc::kOutOfRange, "LC: GNSS epoch at {:.3f} s has no IMU interval",
+                        fix.t.since_epoch().to_seconds());
+    Status s = append_from(head, fix.t);
+    if (!s.ok())
+      return s;
+    NavState sn;
+    ImuBias bn;
+    read_state(newest, &sn, &bn);
+    s = add_gnss_factors(fix, gyro);
+    if (!s.ok())
+      return s;
+    mark_gnss_state(fix.t);
+    solve();
+    screen_outliers();
+    read_state(newest, &sn, &bn);
+    pending_start = fix.t;
+    pending.reset(bn);
+    for (const Preintegration::Step& st : tail.steps())
+      (void)pending.add(st.dt, st.accel, st.gyro);
+    return Status::success();
+  }
+
+  bool newest_has_gnss = false;
+  Eigen::Vector3d newest_gyro = Eigen::Vector3d::Zero();  // the IMU rate at the newest state
+
+  void mark_gnss_state(BoardTime t) noexcept {
+    ++counters.gnss_used;
+    ++gnss_states;
+    have_gnss_state = true;
+    newest_gnss_t = t;
+    newest_has_gnss = true;
+  }
+
+  // The interval since the newest state, integrated again at its new bias.
+  void refresh_pending() noexcept {
+    NavState sn;
+    ImuBias bn;
+    read_state(newest, &sn, &bn);
+    split_steps(pending, 0.0, bn, nullptr, &tail);
+    pending.reset(bn);
+    for (const Preintegration::Step& st : tail.steps())
+      (void)pending.add(st.dt, st.accel, st.gyro);
+  }
+
+  void solve() {
+    const graph::SolveReport report = graph->solve();
+    ++counters.solves;
+    if (report.stop == graph::SolveStop::kFailed)
+      ++counters.solve_failures;
+  }
+
+  void screen_outliers() {
+    const Blocks b = blocks_of(newest);
+    bool removed = false;
+    if (last_position.valid()) {
+      const double* params[2] = {graph->values(b.p), graph->values(b.q)};
+      double r[3];
+      last_position_factor_eval(params, r);
+      const double norm = Eigen::Map<const Eigen::Vector3d>(r).norm();
+      if (norm > config.position_outlier_chi) {
+        (void)graph->remove_residual(last_position);
+        last_position = {};
+        ++counters.position_outliers;
+        removed = true;
+      }
+    }
+    if (last_velocity.valid()) {
+      const double* params[2] = {graph->values(b.q), graph->values(b.sb)};
+      double r[3];
+      last_velocity_factor_eval(params, r);
+      const double norm = Eigen::Map<const Eigen::Vector3d>(r).norm();
+      if (norm > config.velocity_outlier_chi) {
+        (void)graph->remove_residual(last_velocity);
+        last_velocity = {};
+        ++counters.velocity_outliers;
+        removed = true;
+      }
+    }
+    if (removed)
+      solve();
+  }
+
+  const GnssPositionFactor* last_position_factor = nullptr;
+  const GnssVelocityFactor* last_velocity_factor = nullptr;
+  void last_position_factor_eval(const double** params, double* r) const {
+    if (last_position_factor != nullptr)
+      last_position_factor->Evaluate(params, r, nullptr);
+  }
+  void last_velocity_factor_eval(const double** params, double* r) const {
+    if (last_velocity_factor != nullptr)
+      last_velocity_factor->Evaluate(params, r, nullptr);
+  }
+
+  // --- Output ---------------------------------------------------------------------------
+  LcStatus status() const noexcept {
+    switch (stage) {
+      case Stage::kAligning:
+        return LcStatus::kAligning;
+      case Stage::kHeadingPending:
+        return LcStatus::kHeadingPending;
+      case Stage::kGraph:
+        break;
+    }
+    if (have_imu && (last_imu.t - newest_gnss_t).to_seconds() > config.gnss_timeout_s)
+      return LcStatus::kDeadReckoning;
+    return gnss_states >= static_cast<std::uint64_t>(config.window_size) ? LcStatus::kNavigating
+                                                                         : LcStatus::kConverging;
+  }
+
+  bool state_at(BoardTime t, LcOutput* out) const noexcept {
+    if (stage != Stage::kGraph)
+      return false;
+    const BoardTime t0 = graph->state_time(newest).value();
+    if (t < t0 || t > last_imu.t)
+      return false;
+    NavState s;
+    ImuBias b;
+    read_state(newest, &s, &b);
+    const double dt = (t - t0).to_seconds();
+    if (dt > kSplitTolerance_s) {
+      split_steps(pending, dt, pending.linearisation_bias(), &scratch, nullptr);
+      s = scratch.predict(s, b);
+    }
+    out->t = t;
+    out->state = s;
+    out->bias = b;
+    out->antenna_position_ecef_m = s.p_m + s.r_eb * config.lever_arm_body_m;
+    out->since_gnss_s = (t - newest_gnss_t).to_seconds();
+    out->status = status();
+    if (out->since_gnss_s > config.gnss_timeout_s)
+      out->status = LcStatus::kDeadReckoning;
+    return true;
+  }
+};
+
+LcEstimator::LcEstimator(const LcConfig& config)
+    : config_(config), impl_(std::make_unique<Impl>(config)) {}
+LcEstimator::~LcEstimator() = default;
+
+Result<std::unique_ptr<LcEstimator>> LcEstimator::create(const LcConfig& config) {
+  if (config.window_size < 2)
+    return make_error(Errc::kInvalidArgument, "LC: window_size {} (at least 2)",
+                      config.window_size);
+  if (!(config.max_imu_interval_s > 0.0) || config.max_imu_interval_s > 10.0)
+    return make_error(Errc::kInvalidArgument, "LC: max_imu_interval_s {} (in (0, 10])",
+                      config.max_imu_interval_s);
+  if (!(config.static_alignment_s > 0.0) || !(config.heading_min_speed_m_s > 0.0))
+    return make_error(Errc::kInvalidArgument,
+                      "LC: static_alignment_s and heading_min_speed_m_s must be positive");
+  if (config.preintegration.max_samples < 10)
+    return make_error(Errc::kInvalidArgument, "LC: preintegration.max_samples {} (at least 10)",
+                      config.preintegration.max_samples);
+  std::unique_ptr<LcEstimator> e(new LcEstimator(config));
+  Status s = e->impl_->init_graph();
+  if (!s.ok())
+    return s.error();
+  return e;
+}
+
+Status LcEstimator::add_imu(const ImuSample& sample) {
+  return impl_->on_imu(sample);
+}
+Status LcEstimator::add_gnss(const GnssFix& fix) {
+  return impl_->on_gnss(fix);
+}
+LcStatus LcEstimator::status() const noexcept {
+  return impl_->status();
+}
+bool LcEstimator::state_at(BoardTime t, LcOutput* out) const noexcept {
+  return impl_->state_at(t, out);
+}
+bool LcEstimator::latest(LcOutput* out) const noexcept {
+  return impl_->have_imu && impl_->state_at(impl_->last_imu.t, out);
+}
+const LcCounters& LcEstimator::counters() const noexcept {
+  return impl_->counters;
+}
+const graph::Graph& LcEstimator::graph() const noexcept {
+  return *impl_->graph;
+}
+
+}  // namespace gici::ins
