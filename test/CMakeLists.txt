@@ -20,7 +20,7 @@ endfunction()
 
 gici_room_tests(core DEPS gici_core gici_alloc_counter gici_geographiclib)
 gici_room_tests(hal DEPS gici_hal gici_hal_linux gici_alloc_counter)
-gici_room_tests(host DEPS gici_sim gici_alloc_counter)
+gici_room_tests(host DEPS gici_sim gici_scenario gici_alloc_counter)
 gici_room_tests(drivers DEPS gici_drivers gici_sim gici_hal_linux gici_alloc_counter)
 gici_room_tests(estimator DEPS gici_estimator gici_alloc_counter gici_geographiclib)
 gici_room_tests(firmware DEPS gici_firmware gici_sim gici_replay gici_alloc_counter)

@@ -19,6 +19,7 @@ set(rules
   "drivers|gici/hal/linux/,gici/sim/,gici/estimator/,gici/replay/,gici/fw/"
   "estimator|gici/hal/,gici/sim/,${drivers},gici/replay/,gici/fw/"
   "host|gici/hal/linux/,gici/estimator/,gici/fw/"
+  "host/sim/scenario|gici/hal/linux/,gici/hal/,gici/sim/,gici/replay/,gici/fw/"
   "tools|gici/fw/")
 
 set(violations "")
@@ -33,6 +34,10 @@ foreach(rule IN LISTS rules)
   if(room STREQUAL "hal")
     # hal/linux is the backend and may include the interfaces and its own headers.
     list(FILTER files EXCLUDE REGEX "/hal/linux/")
+  endif()
+  if(room STREQUAL "host")
+    # The scenario simulator uses the estimator's models (its own rule in the list above).
+    list(FILTER files EXCLUDE REGEX "/host/sim/scenario/")
   endif()
   foreach(file IN LISTS files)
     math(EXPR checked "${checked} + 1")
