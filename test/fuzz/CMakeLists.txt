@@ -206,3 +206,14 @@ gici_fuzzer(imu_log_fuzz
   INCLUDES ${CMAKE_SOURCE_DIR}/drivers/imu_log/include
   DEPS gici_core
   SEEDS gins-walk/imu_1730.csv.tag gins-drive/imu_1934.csv.tag gins-walk/imu_1730.csv)
+
+# BMI088 FIFO frame parsers (no capture of the chip's FIFO exists: the seeds are
+# bursts built by bmi088_seeds.py from the real IMU samples of gins-walk and gins-drive).
+gici_fuzzer(bmi088_fifo_fuzz
+  SOURCES bmi088_fifo_fuzz.cpp ${CMAKE_SOURCE_DIR}/drivers/bmi088/src/fifo.cpp
+  INCLUDES ${CMAKE_SOURCE_DIR}/drivers/bmi088/include
+  DEPS gici_core)
+add_custom_command(TARGET bmi088_fifo_fuzz_seeds POST_BUILD
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/bmi088_seeds.py ${GICI_SHARED_DATA_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/seeds/bmi088_fifo_fuzz gins-walk/imu_1730.csv
+          gins-drive/imu_1934.csv)

@@ -44,7 +44,7 @@ Status parse_accel_fifo(std::span<const std::uint8_t> burst, AccelFifoBatch& out
       if (out.sample_count < out.samples.size())
         out.samples[out.sample_count++] = vector_at(burst, p);
       else
-        ++out.truncated_frames;  // cannot happen for bursts <= kAccBurstBytes
+        ++out.truncated_frames;  // only bursts longer than kAccBurstBytes get here
     } else if (header == kFrameSkip) {
       ++out.skip_frames;
       out.skipped_frames += burst[p];
