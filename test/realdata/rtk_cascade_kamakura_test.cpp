@@ -24,6 +24,7 @@
 #include "gici/rinex/nav_reader.hpp"
 #include "gici/rinex/obs_reader.hpp"
 #include "gici/solution/pos_file.hpp"
+#include "pos_config.hpp"
 #include "pos_pipeline.hpp"
 
 namespace gici {
@@ -78,6 +79,26 @@ PosRun run_pos(const std::string& rover, const std::string& base,
   if (ours.ok())
     r.solutions = ours->solutions;
   return r;
+}
+
+TEST(RtkCascadeOptions, GivenFrequencyNamesThenRtkGetsOneTwoOrThreeSlots) {
+  for (const auto& [name, slots] : std::vector<std::pair<std::string, int>>{
+           {"L1", 1}, {"1", 1}, {"L1L2", 2}, {"2", 2}, {"L1L2L5", 3}, {"3", 3}}) {
+    pos::PosArgs a;
+    a.mode = "rtk";
+    a.frequencies = name;
+    auto o = pos::to_options(a);
+    ASSERT_TRUE(o.ok()) << name << ": " << o.error().message();
+    EXPECT_EQ(o->rtk.frequencies, slots) << name;
+    EXPECT_EQ(o->spp.frequencies,
+              slots == 1 ? gnss::SppFrequencies::kSingle : gnss::SppFrequencies::kIonosphereFree)
+        << name;
+  }
+  pos::PosArgs bad;
+  bad.frequencies = "L5";
+  auto o = pos::to_options(bad);
+  ASSERT_FALSE(o.ok());
+  EXPECT_NE(o.error().message().find("--frequencies"), std::string::npos) << o.error().message();
 }
 
 TEST(RtkCascadeKamakura,
