@@ -219,17 +219,26 @@ TEST(Bmi088Timestamps, GivenSteadyReadsThenSamplesAreOneOverOdrApartAndEdgeAlign
   const std::int64_t period = 2'500'000;  // 400 Hz
   for (std::size_t i = 1; i < samples.size(); ++i)
     ASSERT_EQ(samples[i].t.ns() - samples[i - 1].t.ns(), period) << "sample " << i;
-  // The model's gyro grid starts 30 ms after its soft reset plus one period
-  // after the bandwidth write; every gyro sample lies on it, so every time
-  // stamp equals a model sample time: the last frame of each batch is the
-  // watermark frame whose edge the line stamped.
+  // The model samples the gyro on a grid one period after the GYRO_BANDWIDTH
+  // write (the die had booted by then): every time stamp must be a grid time,
+  // i.e. the watermark frame got its edge's time and the others follow at 1/ODR.
+  std::int64_t bandwidth_write_ns = -1;
+  for (const auto& w : rig.model.writes())
+    if (w.die == Bmi088Die::kGyro && w.reg == 0x10)
+      bandwidth_write_ns = w.t_ns;
+  ASSERT_GE(bandwidth_write_ns, 0);
+  for (const ImuSample& s : samples) {
+    ASSERT_GT(s.t.ns(), bandwidth_write_ns);
+    ASSERT_EQ((s.t.ns() - bandwidth_write_ns) % period, 0) << s.t.ns();
+  }
   const auto& c = (*imu)->counters();
   EXPECT_EQ(c.unanchored_batches, 0u);
   EXPECT_EQ(c.anchor_rejects, 0u);
   EXPECT_EQ(c.gyro_frames, samples.size());
   EXPECT_GT(c.anchored_batches, 2 * samples.size() / 8 - 5);  // gyro + most accel batches
-  EXPECT_LE(samples.back().t.ns(), rig.clock.now());
-  EXPECT_GT(samples.back().t.ns(), rig.clock.now() - period);
+  // The last read returned at its edge (a max-speed clock stops there): the
+  // newest sample is the watermark frame, stamped with the edge time itself.
+  EXPECT_EQ(samples.back().t.ns(), rig.clock.now());
 }
 
 TEST(Bmi088Timestamps, GivenAFastAccelerometerThenItsSamplesAreInterpolatedToGyroTimes) {
