@@ -48,6 +48,7 @@
 //
 // Every transition is logged (spdlog, info), faults as rate-limited warnings.
 // No heap allocation after probe(): read() works in fixed member buffers.
+// One thread (the IMU thread) calls read(); the object is not shared.
 #pragma once
 
 #include <array>
