@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 
 #include "bmi088_test_util.hpp"
@@ -239,6 +240,66 @@ TEST(Bmi088Timestamps, GivenSteadyReadsThenSamplesAreOneOverOdrApartAndEdgeAlign
   // The last read returned at its edge (a max-speed clock stops there): the
   // newest sample is the watermark frame, stamped with the edge time itself.
   EXPECT_EQ(samples.back().t.ns(), rig.clock.now());
+}
+
+TEST(Bmi088Timestamps, GivenEveryGyroRowAndAccelOdrThenSamplesAreEvenAndFaultFree) {
+  struct GyroRow {
+    double odr_hz;
+    double bw_hz;
+  };
+  const std::array<GyroRow, 8> rows{{{2000, 532},
+                                     {2000, 230},
+                                     {1000, 116},
+                                     {400, 47},
+                                     {200, 23},
+                                     {100, 12},
+                                     {200, 64},
+                                     {100, 32}}};
+  for (const GyroRow& row : rows) {
+    for (const double acc_hz : {12.5, 100.0, 400.0, 1600.0}) {
+      Bmi088Config c;
+      c.gyro_odr_hz = row.odr_hz;
+      c.gyro_bandwidth_hz = row.bw_hz;
+      c.accel_odr_hz = acc_hz;
+      c.gyro_watermark_frames = 4;
+      if (!validate(c).ok())
+        continue;  // e.g. 1600 Hz accel for a 100 Hz gyro batch: rejected (tested above)
+      Rig rig;
+      auto imu = rig.probe(c);
+      ASSERT_TRUE(imu.ok()) << imu.error().message();
+      // At least two accel periods: accel values are NaN before the first accel frame.
+      const auto want =
+          std::max<std::size_t>(120, static_cast<std::size_t>(2 * row.odr_hz / acc_hz) + 16);
+      const auto samples = testing::read_samples(**imu, rig, want);
+      ASSERT_GE(samples.size(), want) << row.odr_hz << " " << acc_hz;
+      const auto period = static_cast<std::int64_t>(std::llround(1e9 / row.odr_hz));
+      for (std::size_t i = 1; i < samples.size(); ++i)
+        ASSERT_EQ(samples[i].t.ns() - samples[i - 1].t.ns(), period)
+            << row.odr_hz << " Hz gyro, " << acc_hz << " Hz accel, sample " << i;
+      const auto& k = (*imu)->counters();
+      EXPECT_EQ(k.faulty_reads, 0u) << row.odr_hz << " " << acc_hz;
+      EXPECT_EQ(k.anchor_rejects, 0u) << row.odr_hz << " " << acc_hz;
+      // Accel values exist from the first accel frame on and are near the truth.
+      EXPECT_NEAR(samples.back().accel_m_s2[2], 9.7, 0.2) << row.odr_hz << " " << acc_hz;
+    }
+  }
+}
+
+TEST(Bmi088Replay, GivenTheSameScenarioTwiceThenTheSamplesAreBitIdentical) {
+  const auto run = [] {
+    Rig rig;
+    auto imu = rig.probe();
+    EXPECT_TRUE(imu.ok());
+    return testing::read_samples(**imu, rig, 800);
+  };
+  const auto a = run();
+  const auto b = run();
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].t.ns(), b[i].t.ns());
+    ASSERT_EQ(std::memcmp(a[i].accel_m_s2.data(), b[i].accel_m_s2.data(), 24), 0) << i;
+    ASSERT_EQ(std::memcmp(a[i].gyro_rad_s.data(), b[i].gyro_rad_s.data(), 24), 0) << i;
+  }
 }
 
 TEST(Bmi088Timestamps, GivenAFastAccelerometerThenItsSamplesAreInterpolatedToGyroTimes) {

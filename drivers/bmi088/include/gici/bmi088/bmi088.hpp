@@ -16,7 +16,7 @@
 // one burst of count * 6 bytes), and emits one ImuSample per gyro frame with
 // the accelerometer interpolated linearly to the gyro sample time (beyond the
 // newest accel sample: extrapolated from the last two over at most one accel
-// period, held after that).
+// period, held after that; NaN before the first accel frame after a reset).
 //
 // Timestamp rule (per die, period T = 1/ODR, watermark W frames): the edge of
 // the watermark interrupt is stamped by the interrupt line at the moment the
