@@ -382,6 +382,8 @@ Result<std::size_t> Bmi088::read_running(std::span<ImuSample> out, std::int64_t 
       s.temperature_c = temperature_c_;
     }
     counters_.samples += produced;
+  } else if (gyro_ok) {
+    counters_.dropped_frames += gyro_batch_.sample_count;  // no accel data to pair with
   }
   health_checks(now);
   return produced;
