@@ -3,6 +3,7 @@
 //   gici-pos --mode spp -o out.pos ROVER.rnx NAV.rnx [NAV...]
 //   gici-pos --mode rtd [--base-position X,Y,Z] -o out.pos ROVER.rnx BASE.rnx NAV.rnx
 //   gici-pos --mode rtk [--static] [--base-position X,Y,Z] -o out.pos ROVER.rnx BASE.rnx NAV.rnx
+//   gici-pos --mode lc --imu IMU.csv --gnss-solution GNSS.pos -o out.pos [--outages ...]
 //   gici-pos -c job.yaml [overriding options] [INPUTS...]
 //
 // Inputs are RINEX 2/3/4 observation and navigation files or CRINEX, plain or
@@ -15,12 +16,16 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <vector>
 
 #include "gici/core/config_yaml.hpp"
+#include "gici/core/constants.hpp"
+#include "lc_pipeline.hpp"
 #include "pos_config.hpp"
 #include "pos_pipeline.hpp"
 
@@ -48,6 +53,163 @@ const char* find_config(int argc, char** argv) {
   return nullptr;
 }
 
+// --mode lc: its own inputs (an IMU log and a GNSS solution file).
+struct LcArgs {
+  std::string imu, imu_tag, gnss, tum;
+  std::string mounting = "0,0,0";
+  std::string lever_arm = "0,0,0";
+  std::string time_offset = "auto";
+  std::string outages;
+  bool no_velocity = false;
+  int window = 10;
+  double position_sigma_floor_m = 0.02;
+  double outlier_chi = 0.0;
+  std::string imu_noise;
+};
+
+void add_lc_options(CLI::App& app, LcArgs& lc) {
+  const char* group = "Loose coupling (--mode lc)";
+  app.add_option("--imu", lc.imu,
+                 "lc: IMU text log, one sample a line: ax,ay,az (g), gx,gy,gz (deg/s), t (ms "
+                 "counter)")
+      ->group(group);
+  app.add_option("--imu-tag", lc.imu_tag,
+                 "lc: RTKLIB time-tag file of the IMU log (default: the log's name + .tag)")
+      ->group(group);
+  app.add_option("--gnss-solution", lc.gnss,
+                 "lc: GNSS solution file (RTKLIB .pos; velocities used when present)")
+      ->group(group);
+  app.add_option("--imu-mounting", lc.mounting,
+                 "lc: roll,pitch,yaw (deg) of the rotation C from the IMU's axes to the body "
+                 "frame (forward-right-down): body = Rz(yaw) Ry(pitch) Rx(roll) raw")
+      ->group(group)
+      ->capture_default_str();
+  app.add_option("--lever-arm", lc.lever_arm,
+                 "lc: antenna position relative to the IMU in the body frame, forward,right,down "
+                 "(m)")
+      ->group(group)
+      ->capture_default_str();
+  app.add_option("--imu-time-offset", lc.time_offset,
+                 "lc: seconds added to the IMU stamps (true time = stamp + offset), or auto: "
+                 "estimated from the turns of the drive")
+      ->group(group)
+      ->capture_default_str();
+  app.add_option("--outages", lc.outages,
+                 "lc: GNSS withheld in these windows, FROM:TO seconds after the first GNSS "
+                 "epoch, comma-separated; the summary gives the error at the end of each")
+      ->group(group);
+  app.add_flag("--no-gnss-velocity", lc.no_velocity,
+               "lc: use the GNSS positions only (no velocity factors)")
+      ->group(group);
+  app.add_option("--lc-window", lc.window, "lc: states in the sliding window")
+      ->check(CLI::Range(2, 200))
+      ->group(group)
+      ->capture_default_str();
+  app.add_option("--gnss-sigma-floor", lc.position_sigma_floor_m,
+                 "lc: smallest standard deviation given to a GNSS position (m)")
+      ->check(CLI::Range(0.001, 100.0))
+      ->group(group)
+      ->capture_default_str();
+  app.add_option("--gnss-outlier-chi", lc.outlier_chi,
+                 "lc: a GNSS position or velocity whose whitened residual norm exceeds this is "
+                 "left out (0: never)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->group(group)
+      ->capture_default_str();
+  app.add_option("--imu-noise", lc.imu_noise,
+                 "lc: gyro noise (deg/s/sqrt(Hz)), accelerometer noise (ug/sqrt(Hz)), gyro bias "
+                 "random walk (deg/s/sqrt(s)), accelerometer bias random walk (ug/sqrt(s)); "
+                 "default: BMI088 data-sheet noise with assumed random walks (imu_model.hpp)")
+      ->group(group);
+  app.add_option("--tum", lc.tum, "lc: also write the trajectory with attitude as TUM")
+      ->group(group);
+}
+
+gici::Result<Eigen::Vector3d> parse_triplet(const std::string& text, const char* option) {
+  const std::vector<std::string> parts = gici::pos::split_list(text);
+  Eigen::Vector3d v;
+  if (parts.size() != 3)
+    return gici::make_error(gici::Errc::kInvalidArgument, "{} '{}': expected three numbers A,B,C",
+                            option, text);
+  for (int i = 0; i < 3; ++i) {
+    char* end = nullptr;
+    v(i) = std::strtod(parts[static_cast<std::size_t>(i)].c_str(), &end);
+    if (*end != '\0' || !std::isfinite(v(i)))
+      return gici::make_error(gici::Errc::kInvalidArgument, "{} '{}': '{}' is not a number", option,
+                              text, parts[static_cast<std::size_t>(i)]);
+  }
+  return v;
+}
+
+int run_lc_mode(const LcArgs& lc, const gici::pos::PosArgs& args) {
+  gici::pos::LcOptions o;
+  if (lc.imu.empty() || lc.gnss.empty())
+    return usage_error("--mode lc needs --imu FILE and --gnss-solution FILE");
+  if (args.output.empty())
+    return usage_error("no output file: give -o FILE");
+  o.imu = lc.imu;
+  o.imu_tag = lc.imu_tag;
+  o.gnss = lc.gnss;
+  o.output = args.output;
+  o.tum = lc.tum;
+  auto mounting = parse_triplet(lc.mounting, "--imu-mounting");
+  if (!mounting)
+    return usage_error(mounting.error().message());
+  o.mounting_rpy_deg = *mounting;
+  auto lever = parse_triplet(lc.lever_arm, "--lever-arm");
+  if (!lever)
+    return usage_error(lever.error().message());
+  o.lc.lever_arm_body_m = *lever;
+  if (lc.time_offset != "auto") {
+    char* end = nullptr;
+    const double v = std::strtod(lc.time_offset.c_str(), &end);
+    if (lc.time_offset.empty() || *end != '\0' || !std::isfinite(v) || std::abs(v) > 10.0)
+      return usage_error("--imu-time-offset '" + lc.time_offset +
+                         "': a number of seconds (|offset| <= 10) or auto");
+    o.imu_time_offset_s = v;
+  }
+  auto outages = gici::pos::parse_outages(lc.outages);
+  if (!outages)
+    return usage_error(outages.error().message());
+  o.outages = *outages;
+  o.lc.use_velocity = !lc.no_velocity;
+  o.lc.window_size = lc.window;
+  o.lc.position_sigma_floor_m = lc.position_sigma_floor_m;
+  if (!lc.imu_noise.empty()) {
+    const std::vector<std::string> parts = gici::pos::split_list(lc.imu_noise);
+    double v[4];
+    bool ok = parts.size() == 4;
+    for (std::size_t i = 0; ok && i < 4; ++i) {
+      char* end = nullptr;
+      v[i] = std::strtod(parts[i].c_str(), &end);
+      ok = *end == '\0' && v[i] > 0.0 && std::isfinite(v[i]);
+    }
+    if (!ok)
+      return usage_error("--imu-noise '" + lc.imu_noise + "': expected four positive numbers");
+    constexpr double kG = 9.80665;
+    o.lc.preintegration.noise.gyro_noise_density = v[0] * gici::kDegToRad;
+    o.lc.preintegration.noise.accel_noise_density = v[1] * 1e-6 * kG;
+    o.lc.preintegration.noise.gyro_bias_random_walk = v[2] * gici::kDegToRad;
+    o.lc.preintegration.noise.accel_bias_random_walk = v[3] * 1e-6 * kG;
+  }
+  o.lc.position_outlier_chi = lc.outlier_chi > 0.0 ? lc.outlier_chi : 1e300;
+  o.lc.velocity_outlier_chi = o.lc.position_outlier_chi;
+  o.format.coordinates = args.coordinates == "xyz" ? gici::solution::PosCoordinates::kXyz
+                                                   : gici::solution::PosCoordinates::kLlh;
+  o.format.time_format = args.time_format == "week" ? gici::solution::PosTimeFormat::kWeekTow
+                                                    : gici::solution::PosTimeFormat::kCalendar;
+  auto summary = gici::pos::run_lc(o);
+  if (!summary.ok()) {
+    std::fprintf(stderr, "gici-pos: error: %.*s\n",
+                 static_cast<int>(summary.error().message().size()),
+                 summary.error().message().data());
+    return kExitFailure;
+  }
+  if (!args.quiet)
+    std::fputs(gici::pos::format_lc_summary(*summary, o).c_str(), stdout);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -71,9 +233,10 @@ int main(int argc, char** argv) {
                  "unknown keys are errors");
   app.add_option("--mode", args.mode,
                  "Estimator: spp (single point positioning), rtd (code differential against a "
-                 "base: the second observation file) or rtk (carrier-phase differential with "
-                 "ambiguity resolution against the base)")
-      ->check(CLI::IsMember({"spp", "rtd", "rtk"}))
+                 "base: the second observation file), rtk (carrier-phase differential with "
+                 "ambiguity resolution against the base) or lc (GNSS/INS loose coupling of an "
+                 "IMU log with a GNSS solution file; options below)")
+      ->check(CLI::IsMember({"spp", "rtd", "rtk", "lc"}))
       ->capture_default_str();
   app.add_flag("--static", args.static_rover,
                "rtk: the rover does not move (static positioning); default kinematic");
@@ -146,12 +309,17 @@ int main(int argc, char** argv) {
                  "Observation and navigation files (required, here or as 'inputs' in the YAML "
                  "file; these replace the file's)");
   app.set_version_flag("--version", "gici-pos (gici-fw " GICI_VERSION ")");
+  LcArgs lc;
+  add_lc_options(app, lc);
 
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+
+  if (args.mode == "lc")
+    return run_lc_mode(lc, args);
 
   auto options = gici::pos::to_options(args);
   if (!options.ok())

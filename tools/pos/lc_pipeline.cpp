@@ -1,0 +1,349 @@
+#include "lc_pipeline.hpp"
+
+#include <fmt/format.h>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "gici/core/constants.hpp"
+#include "gici/core/geodesy.hpp"
+#include "gici/imu_log/gins_csv.hpp"
+#include "gici/imu_log/rtklib_tag.hpp"
+#include "gici/solution/tum_file.hpp"
+
+namespace gici::pos {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+Eigen::Matrix3d mounting_matrix(const Eigen::Vector3d& rpy_deg) {
+  return (Eigen::AngleAxisd(rpy_deg.z() * kDegToRad, Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(rpy_deg.y() * kDegToRad, Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(rpy_deg.x() * kDegToRad, Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+BoardTime board(GpsTime t) {
+  return BoardTime::from_ns(t.ns());
+}
+
+bool in_outage(const std::vector<std::pair<double, double>>& outages, double t) {
+  for (const auto& [from, to] : outages) {
+    if (t >= from && t < to)
+      return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+Result<std::vector<std::pair<double, double>>> parse_outages(const std::string& text) {
+  std::vector<std::pair<double, double>> out;
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    std::size_t end = text.find(',', pos);
+    if (end == std::string::npos)
+      end = text.size();
+    const std::string item = text.substr(pos, end - pos);
+    pos = end + 1;
+    if (item.empty())
+      continue;
+    const std::size_t colon = item.find(':');
+    char* rest = nullptr;
+    if (colon == std::string::npos)
+      return make_error(Errc::kInvalidArgument, "outage '{}': expected FROM:TO (seconds)", item);
+    const std::string a = item.substr(0, colon), b = item.substr(colon + 1);
+    const double from = std::strtod(a.c_str(), &rest);
+    if (a.empty() || *rest != '\0')
+      return make_error(Errc::kInvalidArgument, "outage '{}': '{}' is not a number", item, a);
+    const double to = std::strtod(b.c_str(), &rest);
+    if (b.empty() || *rest != '\0')
+      return make_error(Errc::kInvalidArgument, "outage '{}': '{}' is not a number", item, b);
+    if (!(to > from) || from < 0.0)
+      return make_error(Errc::kInvalidArgument, "outage '{}': needs 0 <= FROM < TO", item);
+    out.emplace_back(from, to);
+  }
+  std::sort(out.begin(), out.end());
+  for (std::size_t i = 1; i < out.size(); ++i) {
+    if (out[i].first < out[i - 1].second)
+      return make_error(Errc::kInvalidArgument, "outages {}:{} and {}:{} overlap", out[i - 1].first,
+                        out[i - 1].second, out[i].first, out[i].second);
+  }
+  return out;
+}
+
+Result<LcSummary> run_lc(const LcOptions& options) {
+  const auto start = Clock::now();
+  LcSummary summary;
+
+  // --- Inputs ---------------------------------------------------------------------------
+  const std::string tag_path = options.imu_tag.empty() ? options.imu + ".tag" : options.imu_tag;
+  auto tag = imu_log::read_rtklib_tag(tag_path);
+  if (!tag)
+    return tag.error();
+  if (tag->records.empty())
+    return make_error(Errc::kInvalidArgument, "{}: no time-tag records", tag_path);
+  std::error_code ec;
+  const auto csv_size = std::filesystem::file_size(options.imu, ec);
+  if (ec)
+    return make_error(Errc::kIo, "{}: {}", options.imu, ec.message());
+  // The logger counts CRLF line ends; a copy with LF only is shorter than the
+  // tag's final size.
+  imu_log::ParseOptions parse;
+  parse.logged_with_crlf = tag->records.back().file_size > csv_size;
+  auto log = imu_log::read_gins_imu_csv(options.imu, parse);
+  if (!log)
+    return log.error();
+  summary.imu_dropped_lines = log->dropped_lines;
+  auto fit = imu_log::fit_counter_to_gps(*log, *tag);
+  if (!fit)
+    return fit.error();
+  auto gnss_file = solution::read_pos_file(options.gnss);
+  if (!gnss_file)
+    return gnss_file.error();
+  const std::vector<NavSolution>& gnss = gnss_file->solutions;
+  if (gnss.empty())
+    return make_error(Errc::kInvalidArgument, "{}: no solutions", options.gnss);
+
+  const Eigen::Matrix3d c_mount = mounting_matrix(options.mounting_rpy_deg);
+  std::vector<ImuSample> imu;
+  imu.reserve(log->samples.size());
+  for (const ImuSample& raw : log->samples) {
+    ImuSample s = raw;
+    s.t = BoardTime::from_ns(fit->to_gps(raw.t).ns());
+    const Eigen::Vector3d a =
+        c_mount * Eigen::Vector3d(raw.accel_m_s2[0], raw.accel_m_s2[1], raw.accel_m_s2[2]);
+    const Eigen::Vector3d w =
+        c_mount * Eigen::Vector3d(raw.gyro_rad_s[0], raw.gyro_rad_s[1], raw.gyro_rad_s[2]);
+    for (int i = 0; i < 3; ++i) {
+      s.accel_m_s2[static_cast<std::size_t>(i)] = a(i);
+      s.gyro_rad_s[static_cast<std::size_t>(i)] = w(i);
+    }
+    imu.push_back(s);
+  }
+  summary.imu_samples = imu.size();
+  summary.gnss_epochs = gnss.size();
+
+  // --- IMU time offset --------------------------------------------------------------------
+  if (options.imu_time_offset_s) {
+    summary.time_offset_s = *options.imu_time_offset_s;
+  } else {
+    // Course from central differences of the positions (a solution file's
+    // velocities may be differences over the past interval, which lag).
+    std::vector<ins::CourseSample> course;
+    course.reserve(gnss.size());
+    for (std::size_t k = 1; k + 1 < gnss.size(); ++k) {
+      const double dt = (gnss[k + 1].time - gnss[k - 1].time).to_seconds();
+      if (!(dt > 0.0) || dt > 1.0)
+        continue;
+      const Eigen::Vector3d v = (gnss[k + 1].position_ecef_m - gnss[k - 1].position_ecef_m) / dt;
+      const Eigen::Vector3d enu = ecef_to_enu_vector(v, ecef_to_geodetic(gnss[k].position_ecef_m));
+      course.push_back({board(gnss[k].time), Eigen::Vector3d(enu.y(), enu.x(), -enu.z())});
+    }
+    auto est = ins::estimate_imu_time_offset(imu, course, options.time_offset);
+    if (!est)
+      return make_error(Errc::kInvalidArgument,
+                        "{}: the IMU time offset could not be estimated ({}); give "
+                        "--imu-time-offset",
+                        options.imu, est.error().message());
+    summary.time_offset_s = est->offset_s;
+    summary.time_offset_estimated = true;
+    summary.offset_estimate = *est;
+  }
+  const auto shift = Duration::from_seconds(summary.time_offset_s);
+  for (ImuSample& s : imu)
+    s.t += shift;
+  summary.read_s = seconds_since(start);
+
+  // --- Run -----------------------------------------------------------------------------------
+  auto created = ins::LcEstimator::create(options.lc);
+  if (!created)
+    return created.error();
+  ins::LcEstimator& lc = **created;
+  const GpsTime first = gnss.front().time;
+  auto since_first = [&](GpsTime t) { return (t - first).to_seconds(); };
+  std::vector<NavSolution> out;
+  out.reserve(gnss.size());
+  std::vector<char> withheld(gnss.size(), 0);
+  std::vector<std::optional<Eigen::Vector3d>> fused(gnss.size());
+  std::size_t next = 0;
+  double aided_sq = 0.0;
+  const auto solve_start = Clock::now();
+  std::uint64_t refused_imu = 0;
+  for (const ImuSample& s : imu) {
+    if (!lc.add_imu(s).ok())
+      ++refused_imu;
+    while (next < gnss.size() && board(gnss[next].time) <= s.t) {
+      const NavSolution& g = gnss[next];
+      const double rel = since_first(g.time);
+      const bool out_now = in_outage(options.outages, rel);
+      if (out_now) {
+        withheld[next] = 1;
+        ++summary.gnss_withheld;
+      } else {
+        ins::GnssFix fix;
+        fix.t = board(g.time);
+        fix.position_ecef_m = g.position_ecef_m;
+        fix.position_cov_m2 = g.position_cov_ecef_m2;
+        if (g.velocity_ecef_m_s) {
+          fix.has_velocity = true;
+          fix.velocity_ecef_m_s = *g.velocity_ecef_m_s;
+          fix.velocity_cov_m2_s2 = g.velocity_cov_ecef_m2;
+        }
+        (void)lc.add_gnss(fix);  // refusals are counted by the estimator
+      }
+      ins::LcOutput o;
+      if (lc.state_at(board(g.time), &o)) {
+        NavSolution sol;
+        sol.time = g.time;
+        const bool dr = o.status == ins::LcStatus::kDeadReckoning || out_now;
+        sol.quality = dr ? SolutionQuality::kDeadReckoning : g.quality;
+        sol.position_ecef_m = o.antenna_position_ecef_m;
+        sol.velocity_ecef_m_s = o.state.v_m_s;
+        const Geodetic geo = ecef_to_geodetic(o.antenna_position_ecef_m);
+        const Eigen::Matrix3d r_nb = rotation_ecef_to_enu(geo) * o.state.r_eb;
+        const Eigen::Quaterniond q(r_nb);
+        sol.attitude_quat_wxyz = Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
+        sol.num_satellites = g.num_satellites;
+        sol.age_s = g.age_s;
+        sol.ratio = g.ratio;
+        if (dr)
+          ++summary.dead_reckoning;
+        fused[next] = o.antenna_position_ecef_m;
+        if (!out_now && g.quality == SolutionQuality::kFix) {
+          const Eigen::Vector3d d =
+              ecef_to_enu_vector(o.antenna_position_ecef_m - g.position_ecef_m, geo);
+          aided_sq += d.head<2>().squaredNorm();
+          ++summary.aided_compared;
+        }
+        out.push_back(sol);
+      }
+      ++next;
+    }
+  }
+  summary.solve_s = seconds_since(solve_start);
+  summary.solutions = out.size();
+  if (summary.aided_compared > 0)
+    summary.aided_horizontal_rms_m =
+        std::sqrt(aided_sq / static_cast<double>(summary.aided_compared));
+  (void)refused_imu;
+
+  // --- Outages: the error at the end of each window ----------------------------------------------
+  for (const auto& [from, to] : options.outages) {
+    OutageResult r;
+    r.from_s = from;
+    r.to_s = to;
+    for (std::size_t k = gnss.size(); k-- > 0;) {
+      const double rel = since_first(gnss[k].time);
+      if (rel >= to)
+        continue;
+      if (rel < from)
+        break;
+      if (!withheld[k] || gnss[k].quality != SolutionQuality::kFix || !fused[k])
+        continue;
+      const Geodetic geo = ecef_to_geodetic(gnss[k].position_ecef_m);
+      const Eigen::Vector3d d = ecef_to_enu_vector(*fused[k] - gnss[k].position_ecef_m, geo);
+      r.evaluated = true;
+      r.end_time_s = rel;
+      r.horizontal_error_m = d.head<2>().norm();
+      r.vertical_error_m = std::abs(d.z());
+      break;
+    }
+    summary.outages.push_back(r);
+  }
+
+  // --- Output ----------------------------------------------------------------------------------
+  solution::PosHeader header;
+  header.program = "gici-pos (gici-fw) --mode lc";
+  header.input_files = {options.imu, tag_path, options.gnss};
+  header.pos_mode = "GNSS/INS loose coupling";
+  if (!out.empty()) {
+    header.obs_start = out.front().time;
+    header.obs_end = out.back().time;
+  }
+  header.other.emplace_back(
+      "imu offset",
+      fmt::format("{:+.4f} s ({})", summary.time_offset_s,
+                  summary.time_offset_estimated ? "estimated from the turns" : "given"));
+  solution::PosFormat format = options.format;
+  format.velocity = true;
+  auto text = solution::format_pos(header, format, out);
+  if (!text)
+    return text.error();
+  std::FILE* f = std::fopen(options.output.c_str(), "wb");
+  if (f == nullptr)
+    return make_error(Errc::kIo, "{}: cannot be written", options.output);
+  const bool written = std::fwrite(text->data(), 1, text->size(), f) == text->size();
+  const bool closed = std::fclose(f) == 0;
+  if (!written || !closed)
+    return make_error(Errc::kIo, "{}: write failed", options.output);
+  if (!options.tum.empty()) {
+    solution::TumWriteOptions tum;
+    Status s = solution::write_tum_file(options.tum, out, tum);
+    if (!s.ok())
+      return s.error();
+  }
+  summary.counters = lc.counters();
+  summary.graph = lc.graph().counters();
+  summary.total_s = seconds_since(start);
+  return summary;
+}
+
+std::string format_lc_summary(const LcSummary& s, const LcOptions& options) {
+  std::string out;
+  out += fmt::format(
+      "IMU: {} samples ({} lines dropped), time offset {:+.4f} s {}\n", s.imu_samples,
+      s.imu_dropped_lines, s.time_offset_s,
+      s.time_offset_estimated
+          ? fmt::format("(estimated from {} epochs in turns: rate residual "
+                        "{:.4f} rad/s, {:.4f} at zero offset)",
+                        s.offset_estimate.epochs_used, s.offset_estimate.rms_at_best_rad_s,
+                        s.offset_estimate.rms_at_zero_rad_s)
+          : "(given)");
+  out += fmt::format("GNSS: {} epochs, {} withheld in {} outage windows\n", s.gnss_epochs,
+                     s.gnss_withheld, options.outages.size());
+  out += fmt::format(
+      "LC: {} solutions ({} dead reckoning); {} GNSS epochs used, {} position and {} velocity "
+      "outliers, {} IMU-only states; alignment after {} retries\n",
+      s.solutions, s.dead_reckoning, s.counters.gnss_used, s.counters.position_outliers,
+      s.counters.velocity_outliers, s.counters.imu_only_states, s.counters.alignment_retries);
+  out += fmt::format("With GNSS: horizontal RMS against the fixed epochs {:.4f} m ({} epochs)\n",
+                     s.aided_horizontal_rms_m, s.aided_compared);
+  if (!s.outages.empty()) {
+    out += "Outages (error at the last fixed epoch inside each window):\n";
+    std::vector<double> errors;
+    for (const OutageResult& r : s.outages) {
+      if (r.evaluated) {
+        out += fmt::format(
+            "  {:7.1f}-{:7.1f} s  at {:7.2f} s  horizontal {:7.3f} m  vertical "
+            "{:7.3f} m\n",
+            r.from_s, r.to_s, r.end_time_s, r.horizontal_error_m, r.vertical_error_m);
+        errors.push_back(r.horizontal_error_m);
+      } else {
+        out += fmt::format("  {:7.1f}-{:7.1f} s  not evaluated (no fixed epoch or no solution)\n",
+                           r.from_s, r.to_s);
+      }
+    }
+    if (!errors.empty()) {
+      std::sort(errors.begin(), errors.end());
+      const std::size_t n = errors.size();
+      const double median = n % 2 == 1 ? errors[n / 2] : 0.5 * (errors[n / 2 - 1] + errors[n / 2]);
+      out += fmt::format("  horizontal: median {:.3f} m, max {:.3f} m over {} windows\n", median,
+                         errors.back(), n);
+    }
+  }
+  out += fmt::format("Graph: {} solves ({} over the time budget), max {:.1f} ms\n", s.graph.solves,
+                     s.graph.solves_over_time, s.graph.max_solve_time_s * 1e3);
+  out += fmt::format("Time: read {:.2f} s, estimator {:.2f} s, total {:.2f} s\n", s.read_s,
+                     s.solve_s, s.total_s);
+  return out;
+}
+
+}  // namespace gici::pos

@@ -1,0 +1,85 @@
+// gici-pos --mode lc: loosely coupled GNSS/INS post-processing.
+//
+// Inputs: an IMU text log (the gins-* CSV: "ax,ay,az,gx,gy,gz,t" in g, deg/s
+// and a millisecond counter) with its RTKLIB .tag file (the counter's GPS
+// time), and a GNSS solution file (RTKLIB .pos, with velocities when it has
+// them). The IMU's raw axes are turned into the vehicle body frame
+// (forward-right-down) by the mounting rotation, body = C raw with
+// C = Rz(yaw) Ry(pitch) Rx(roll). The IMU stamps are shifted by a time offset,
+// given or estimated from the turns of the drive (time_offset.hpp).
+//
+// GNSS outages can be simulated: epochs inside the given windows (seconds
+// after the first GNSS epoch) are withheld from the estimator; the output
+// there is dead reckoning, and the summary compares it with the withheld
+// epochs (the horizontal error at the end of each window, where the withheld
+// epoch is fixed, Q=1).
+//
+// Output: one solution per GNSS epoch (the antenna; Q = the GNSS epoch's
+// quality where it was used, 7 dead reckoning), as RTKLIB .pos with
+// velocities, and optionally a TUM file with the attitude.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "gici/core/result.hpp"
+#include "gici/estimator/ins/loose_coupling.hpp"
+#include "gici/estimator/ins/time_offset.hpp"
+#include "gici/solution/pos_file.hpp"
+
+namespace gici::pos {
+
+struct LcOptions {
+  std::string imu;      // gins CSV
+  std::string imu_tag;  // its .tag; empty: imu + ".tag"
+  std::string gnss;     // RTKLIB .pos
+  std::string output;   // .pos
+  std::string tum;      // optional TUM with attitude
+  Eigen::Vector3d mounting_rpy_deg = Eigen::Vector3d::Zero();
+  std::optional<double> imu_time_offset_s;         // absent: estimated
+  std::vector<std::pair<double, double>> outages;  // [from, to) s after the first GNSS epoch
+  ins::LcConfig lc;
+  ins::TimeOffsetConfig time_offset;
+  solution::PosFormat format;
+  bool progress = false;
+};
+
+struct OutageResult {
+  double from_s = 0.0, to_s = 0.0;
+  bool evaluated = false;   // a fixed withheld epoch at the end and a solution there
+  double end_time_s = 0.0;  // of the epoch evaluated, s after the first GNSS epoch
+  double horizontal_error_m = 0.0;
+  double vertical_error_m = 0.0;
+};
+
+struct LcSummary {
+  std::uint64_t imu_samples = 0;
+  std::uint64_t imu_dropped_lines = 0;
+  std::uint64_t gnss_epochs = 0;
+  std::uint64_t gnss_withheld = 0;
+  std::uint64_t solutions = 0;
+  std::uint64_t dead_reckoning = 0;
+  double time_offset_s = 0.0;
+  bool time_offset_estimated = false;
+  ins::TimeOffsetEstimate offset_estimate;
+  std::vector<OutageResult> outages;
+  // Solutions with GNSS against the GNSS input there (fixed epochs): how
+  // closely the fused track follows the fixes.
+  double aided_horizontal_rms_m = 0.0;
+  std::uint64_t aided_compared = 0;
+  ins::LcCounters counters;
+  graph::GraphCounters graph;
+  double read_s = 0.0, solve_s = 0.0, total_s = 0.0;
+};
+
+// Outage windows from "from:to,from:to" (seconds).
+Result<std::vector<std::pair<double, double>>> parse_outages(const std::string& text);
+
+Result<LcSummary> run_lc(const LcOptions& options);
+
+std::string format_lc_summary(const LcSummary& summary, const LcOptions& options);
+
+}  // namespace gici::pos
