@@ -285,6 +285,26 @@ TEST(Bmi088Timestamps, GivenEveryGyroRowAndAccelOdrThenSamplesAreEvenAndFaultFre
   }
 }
 
+TEST(Bmi088Timestamps, GivenAWatermarkOfOneFrameThenEveryReadIsOneSampleStampedWithItsEdge) {
+  Rig rig;
+  Bmi088Config c;
+  c.gyro_watermark_frames = 1;  // the FIFO interrupt acts as a data-ready line
+  auto imu = rig.probe(c);
+  ASSERT_TRUE(imu.ok());
+  std::int64_t last = 0;
+  for (int i = 0; i < 200; ++i) {
+    auto n = (*imu)->read(rig.out, testing::kTimeoutNs);
+    ASSERT_TRUE(n.ok());
+    ASSERT_EQ(*n, 1u);
+    EXPECT_EQ(rig.out[0].t.ns(), rig.clock.now());  // the edge time: the read returned there
+    if (i > 0) {
+      EXPECT_EQ(rig.out[0].t.ns() - last, 2'500'000);
+    }
+    last = rig.out[0].t.ns();
+  }
+  EXPECT_EQ((*imu)->counters().faulty_reads, 0u);
+}
+
 TEST(Bmi088Replay, GivenTheSameScenarioTwiceThenTheSamplesAreBitIdentical) {
   const auto run = [] {
     Rig rig;
