@@ -226,6 +226,7 @@ const Drive& drive() {
 
 struct ColdStartFigures {
   int starts = 0;
+  double mean_to_ewl_s = 0.0;    // first epoch with an extra-wide lane fixed
   double mean_to_lanes_s = 0.0;  // first epoch with the wide lanes (or all) fixed
   double mean_to_fix_s = 0.0;    // first fixed epoch
   int never_lanes = 0, never_fixed = 0;
@@ -233,6 +234,7 @@ struct ColdStartFigures {
   int lane_epochs = 0, wrong_lanes = 0;  // wide-lane float epochs, of them > 0.5 m off
   double lane_rms_m = 0.0;               // of the wide-lane float epochs
   double float_rms_m = 0.0;              // of the other float epochs
+  unsigned long long lane_holds = 0;     // lane hold factors added (all arcs)
 };
 
 // The drive cut into arcs of `arc` epochs, a new solver (cold start: no
@@ -243,7 +245,7 @@ ColdStartFigures cold_starts(const gnss::RtkConfig& config, int arc) {
   const Drive& d = drive();
   const auto ref = reference_positions();
   ColdStartFigures f;
-  double to_lanes = 0.0, to_fix = 0.0, lane2 = 0.0, float2 = 0.0;
+  double to_ewl = 0.0, to_lanes = 0.0, to_fix = 0.0, lane2 = 0.0, float2 = 0.0;
   int float_epochs = 0;
   const int n = static_cast<int>(d.rover.size());
   std::size_t b = 0;
@@ -259,7 +261,7 @@ ColdStartFigures cold_starts(const gnss::RtkConfig& config, int arc) {
       return f;
     // Seed: the reference displaced by 20 m, an SPP-sized error.
     Eigen::Vector3d approx = t_ref->second + Eigen::Vector3d(12.0, -9.0, 13.0);
-    int first_lanes = -1, first_fix = -1;
+    int first_ewl = -1, first_lanes = -1, first_fix = -1;
     for (int i = start; i < start + arc; ++i) {
       const ObsEpoch& r = d.rover[static_cast<std::size_t>(i)];
       while (b + 1 < d.base.size() && d.base[b + 1].time <= r.time)
@@ -287,14 +289,19 @@ ColdStartFigures cold_starts(const gnss::RtkConfig& config, int arc) {
         ++float_epochs;
         float2 += e * e;
       }
+      if (sol->num_extra_wide_fixed > 0 && first_ewl < 0)
+        first_ewl = i - start;
       if ((fixed || sol->wide_lane_fixed) && first_lanes < 0)
         first_lanes = i - start;
     }
+    f.lane_holds += (*solver)->counters().lane_holds_added;
     f.never_lanes += first_lanes < 0 ? 1 : 0;
     f.never_fixed += first_fix < 0 ? 1 : 0;
+    to_ewl += first_ewl < 0 ? arc : first_ewl;
     to_lanes += first_lanes < 0 ? arc : first_lanes;
     to_fix += first_fix < 0 ? arc : first_fix;
   }
+  f.mean_to_ewl_s = to_ewl / std::max(f.starts, 1);
   f.mean_to_lanes_s = to_lanes / std::max(f.starts, 1);
   f.mean_to_fix_s = to_fix / std::max(f.starts, 1);
   f.lane_rms_m = std::sqrt(lane2 / std::max(f.lane_epochs, 1));
@@ -314,10 +321,12 @@ gnss::RtkConfig base_config(int frequencies, bool cascade) {
 
 void print(const char* label, const ColdStartFigures& f) {
   std::printf(
-      "cold starts %-34s %2d arcs: to lanes %.1f s, to fix %.1f s (never: %d, %d), fixed %d "
-      "(%d > 0.2 m), lane-float epochs %d (%d > 0.5 m, RMS %.2f m), other float RMS %.2f m\n",
-      label, f.starts, f.mean_to_lanes_s, f.mean_to_fix_s, f.never_lanes, f.never_fixed, f.fixed,
-      f.wrong_fixed, f.lane_epochs, f.wrong_lanes, f.lane_rms_m, f.float_rms_m);
+      "cold starts %-34s %2d arcs: to EWL %.1f s, to lanes %.1f s, to fix %.1f s (never: %d, %d), "
+      "fixed %d (%d > 0.2 m), lane-float epochs %d (%d > 0.5 m, RMS %.2f m), other float RMS "
+      "%.2f m\n",
+      label, f.starts, f.mean_to_ewl_s, f.mean_to_lanes_s, f.mean_to_fix_s, f.never_lanes,
+      f.never_fixed, f.fixed, f.wrong_fixed, f.lane_epochs, f.wrong_lanes, f.lane_rms_m,
+      f.float_rms_m);
 }
 
 TEST(RtkCascadeKamakura, GivenColdStartsOnGpsWithAWeakCodeModelThenTheCascadeFixesSooner) {
@@ -339,9 +348,10 @@ TEST(RtkCascadeKamakura, GivenColdStartsOnGpsWithAWeakCodeModelThenTheCascadeFix
   print("GPS, code x3, cascade", fc);
   print("GPS, code x3, one MLAMBDA", fd);
   print("GPS, code x3, two frequencies", f2);
-  // Measured: mean time to the first fix 4.0 s with the cascade, 9.2 s with
-  // one MLAMBDA over the three frequencies (3 arcs never fixed), 19.1 s with
-  // two frequencies (4 never); 312, 250 and 131 fixed epochs.
+  // Measured: mean time to the first fix 4.0 s with the cascade (its first
+  // extra-wide lane at 1.0 s), 9.2 s with one MLAMBDA over the three
+  // frequencies (3 arcs never fixed), 19.1 s with two frequencies (4 never);
+  // 312, 250 and 131 fixed epochs.
   ASSERT_EQ(fc.starts, 12);
   EXPECT_LE(fc.mean_to_fix_s, 0.6 * fd.mean_to_fix_s);
   EXPECT_LE(fc.mean_to_fix_s, 6.0);
@@ -368,13 +378,17 @@ TEST(RtkCascadeKamakura, GivenTheFirstFrequencyNeverValidatedThenTheLanesAloneIm
   ASSERT_EQ(fc.starts, 12);
   EXPECT_EQ(fc.fixed, 0);
   EXPECT_EQ(fd.fixed, 0);
-  // Measured: 358 of 360 epochs at the lane-conditioned position, RMS 7 cm
-  // against 28 cm for the float; the lanes fix at the first epoch of each arc.
+  // Measured: 357 of 360 epochs at the lane-conditioned position (the lanes
+  // held from their first fix), RMS 7 cm against 28 cm for the float of one
+  // MLAMBDA; the lanes fix at the first epoch of each arc.
   EXPECT_GE(fc.lane_epochs, 340);
   EXPECT_EQ(fc.wrong_lanes, 0);
   EXPECT_LE(fc.lane_rms_m, 0.12);
   EXPECT_LE(fc.lane_rms_m, 0.5 * fd.float_rms_m);
   EXPECT_LE(fc.mean_to_lanes_s, 1.0);
+  std::printf("lane holds added: %llu over the 12 arcs\n", fc.lane_holds);
+  EXPECT_GE(fc.lane_holds, 12u * 5u);  // at least a few lanes per arc are fed back
+  EXPECT_EQ(fd.lane_holds, 0u);
 }
 
 }  // namespace

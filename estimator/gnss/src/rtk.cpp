@@ -1,6 +1,7 @@
 #include "gici/estimator/gnss/rtk.hpp"
 
 #include <ceres/covariance.h>
+#include <ceres/sized_cost_function.h>
 
 #include <Eigen/Cholesky>
 #include <algorithm>
@@ -125,7 +126,45 @@ struct Ambiguity {
   bool alive = false;
   bool held = false;  // a hold constraint ties it to hold_to
   BlockId hold_to;
+  // Lane holds (three frequencies; [0] extra-wide, [1] wide) kept on the
+  // ambiguity of the lane's first term, with the four blocks they tie.
+  std::array<bool, 2> lane_held{};
+  std::array<std::array<BlockId, 4>, 2> lane_blocks{};
 };
+
+// A fixed lane fed back: r = (sum_t c_t a_t - N) / sigma over four SD
+// ambiguity blocks (cycles of the lane).
+class LaneHoldFactor final : public ceres::SizedCostFunction<1, 1, 1, 1, 1> {
+ public:
+  void set(const std::array<double, 4>& coef, double value, double sigma_cycles) noexcept {
+    coef_ = coef;
+    value_ = value;
+    weight_ = 1.0 / sigma_cycles;
+  }
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    double sum = -value_;
+    for (std::size_t t = 0; t < 4; ++t)
+      sum += coef_[t] * parameters[t][0];
+    residuals[0] = weight_ * sum;
+    if (jacobians != nullptr) {
+      for (std::size_t t = 0; t < 4; ++t) {
+        if (jacobians[t] != nullptr)
+          jacobians[t][0] = weight_ * coef_[t];
+      }
+    }
+    return true;
+  }
+
+ private:
+  std::array<double, 4> coef_{};
+  double value_ = 0.0;
+  double weight_ = 1.0;
+};
+
+bool same_block(const BlockId& a, const BlockId& b) noexcept {
+  return a.index == b.index && a.generation == b.generation;
+}
 
 struct GroupRecord {
   int group = 0;
@@ -152,7 +191,8 @@ struct RtkSolver::Impl {
         doppler_pool(kMaxSats * (c.window_size + 2)),
         cv_pool(2 * (c.window_size + 2)),
         between_pool(4 * (c.window_size + 2) + kMaxSats * kRtkMaxFrequencies),
-        prior_pool(2 * kMaxSats * kRtkMaxFrequencies + 8 * (c.window_size + 2)) {
+        prior_pool(2 * kMaxSats * kRtkMaxFrequencies + 8 * (c.window_size + 2)),
+        lane_hold_pool(2 * kMaxSats) {
     meas.resize(kMaxMeas);
     ambiguities.resize(static_cast<std::size_t>(kMaxSatellites * kRtkMaxFrequencies));
     newest_residuals.reserve(256);
@@ -169,6 +209,7 @@ struct RtkSolver::Impl {
   graph::FactorPool<ConstantVelocityFactor> cv_pool;
   graph::FactorPool<graph::BetweenFactor> between_pool;
   graph::FactorPool<graph::PseudoMeasurementFactor> prior_pool;
+  graph::FactorPool<LaneHoldFactor> lane_hold_pool;
 
   std::vector<Meas> meas;
   int num_meas = 0;
@@ -219,8 +260,8 @@ Result<std::unique_ptr<RtkSolver>> RtkSolver::create(const RtkConfig& config,
   g.max_blocks_per_state = 3;
   g.extra_blocks = 16;
   g.max_priors = 64;  // ambiguity marginalisations leave priors on stateless blocks too
-  g.max_residuals =
-      config.window_size * (2 * kMaxGroups + kMaxSats + 4) + 4 * kMaxSats * kRtkMaxFrequencies + 16;
+  g.max_residuals = config.window_size * (2 * kMaxGroups + kMaxSats + 4) +
+                    4 * kMaxSats * kRtkMaxFrequencies + 2 * kMaxSats + 16;
   g.max_marginal_dimension = 7 * (config.window_size + 1) + kMaxSats * kRtkMaxFrequencies + 16;
   g.max_residual_size = kMaxDdGroupSize;
   g.max_blocks_per_residual = kMaxDdGroupSize + 1;
@@ -472,11 +513,20 @@ Result<RtkSolution> RtkSolver::update(const ObsEpoch& rover, const ObsEpoch& bas
       return Status::success();
     a.alive = false;
     a.held = false;
+    a.lane_held = {};
     // Holds on this block go with it.
     for (Ambiguity& other : im.ambiguities) {
       if (other.held && other.hold_to.index == a.block.index &&
           other.hold_to.generation == a.block.generation)
         other.held = false;
+      for (std::size_t kind = 0; kind < 2; ++kind) {
+        if (!other.lane_held[kind])
+          continue;
+        for (const BlockId& b : other.lane_blocks[kind]) {
+          if (same_block(b, a.block))
+            other.lane_held[kind] = false;
+        }
+      }
     }
     if (!g.alive(a.block))
       return Status::success();
@@ -766,6 +816,34 @@ Result<RtkSolution> RtkSolver::update(const ObsEpoch& rover, const ObsEpoch& bas
         a.held = true;
         a.hold_to = grp.blocks[static_cast<std::size_t>(k_ref)];
         ++counters_.holds_added;
+      }
+    }
+    if (config_.hold && !ar_out.fixed) {
+      // Lanes fixed without the first frequency: held like a fixed DD.
+      for (int i = 0; i < ar_out.num_lanes; ++i) {
+        const RtkAmbiguityOutput::FixedLane& fl = ar_out.lanes[static_cast<std::size_t>(i)];
+        const std::size_t kind = fl.kind == LaneKind::kExtraWide ? 0 : 1;
+        std::array<BlockId, 4> blocks{};
+        for (std::size_t t = 0; t < 4; ++t)
+          blocks[t] = input.groups[static_cast<std::size_t>(fl.group[t])]
+                          .blocks[static_cast<std::size_t>(fl.k[t])];
+        const GroupRecord& rec = im.groups[static_cast<std::size_t>(fl.group[0])];
+        Ambiguity& a = im.ambiguity(
+            im.meas[static_cast<std::size_t>(rec.meas[static_cast<std::size_t>(fl.k[0])])]);
+        if (a.lane_held[kind])
+          continue;
+        auto* f = im.lane_hold_pool.acquire();
+        if (f == nullptr)
+          break;
+        f->set(fl.coef, fl.value, config_.hold_sigma_cycles);
+        auto r = g.add_residual(f, nullptr, blocks, &im.lane_hold_pool);
+        if (!r.ok()) {
+          im.lane_hold_pool.release(f);
+          return r.error();
+        }
+        a.lane_held[kind] = true;
+        a.lane_blocks[kind] = blocks;
+        ++counters_.lane_holds_added;
       }
     }
     sol.num_extra_wide_fixed = ar_out.num_extra_wide_fixed;

@@ -374,6 +374,36 @@ Status RtkAmbiguityStage::run_cascade(const RtkAmbiguityInput& in, const RtkConf
     (ewl ? out.num_extra_wide_fixed : out.num_wide_fixed) = fixed;
   }
   out.ratio = ratio;
+  for (int i = 0; i < n && out.num_lanes < static_cast<int>(out.lanes.size()); ++i) {
+    const CascadeRow& row = rows_[static_cast<std::size_t>(i)];
+    if (!row.fixed || row.kind == LaneKind::kNarrow)
+      continue;
+    const CascadeSat& cs = sats_[static_cast<std::size_t>(row.sat)];
+    const LaneRow* lane = nullptr;
+    for (int r = 0; r < cs.num_rows; ++r) {
+      if (cs.rows[static_cast<std::size_t>(r)].kind == row.kind)
+        lane = &cs.rows[static_cast<std::size_t>(r)];
+    }
+    if (lane == nullptr)
+      continue;
+    RtkAmbiguityOutput::FixedLane& fl = out.lanes[static_cast<std::size_t>(out.num_lanes)];
+    fl.kind = row.kind;
+    fl.value = row.value;
+    int t = 0;
+    for (int f = 0; f < kLaneSlots && t < 4; ++f) {
+      const auto fs = static_cast<std::size_t>(f);
+      if (lane->coef[fs] == 0)
+        continue;
+      fl.group[static_cast<std::size_t>(t)] = cs.group[fs];
+      fl.k[static_cast<std::size_t>(t)] = cs.k[fs];
+      fl.coef[static_cast<std::size_t>(t++)] = lane->coef[fs];
+      fl.group[static_cast<std::size_t>(t)] = cs.group[fs];
+      fl.k[static_cast<std::size_t>(t)] = cs.k_ref[fs];
+      fl.coef[static_cast<std::size_t>(t++)] = -lane->coef[fs];
+    }
+    if (t == 4)
+      ++out.num_lanes;
+  }
   if (out.num_wide_fixed > 0) {
     out.wide_lane_fixed = true;
     out.wide_lane_position = Eigen::Vector3d(cx_[0], cx_[1], cx_[2]);

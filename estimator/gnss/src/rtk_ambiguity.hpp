@@ -61,6 +61,18 @@ struct RtkAmbiguityOutput {
   // wide lane fixed and its residual check passed), used as the float
   // solution when the first-frequency stage does not fix.
   bool cascade = false;
+  // The lanes that passed their check (the first term is the satellite on
+  // the lane's first slot; then its reference, the second slot and its
+  // reference): sum_t coef_t a_t = value over SD ambiguity (group, k).
+  struct FixedLane {
+    LaneKind kind = LaneKind::kWide;
+    std::array<int, 4> group{};
+    std::array<int, 4> k{};
+    std::array<double, 4> coef{};
+    double value = 0.0;
+  };
+  std::array<FixedLane, 2 * kMaxAmbiguities> lanes{};
+  int num_lanes = 0;
   int num_extra_wide_fixed = 0;
   int num_wide_fixed = 0;
   bool wide_lane_fixed = false;

@@ -13,7 +13,8 @@
 //
 // Measurements per epoch (double_difference.hpp): one DD code and one DD
 // phase factor per group, a group being one system and one frequency slot
-// (GPS L1/L2, Galileo E1/E5b, BeiDou B1I/B2I, QZSS L1/L2: QZSS has its own
+// (GPS L1/L2/L5, Galileo E1/E5b/E5a, BeiDou B1I/B2I/B3I, QZSS L1/L2/L5, the
+// third slot with frequencies = 3: QZSS has its own
 // reference, it does not share GPS's, since the base's QZSS L2 is L2C and its
 // GPS L2 is L2W). The reference of a group is its highest satellite. The DD
 // vector is whitened with its full covariance (reference correlation
@@ -36,7 +37,12 @@
 // success-rate validation, partial AR); on a fix the baseline is updated
 // conditionally, x_fix = x_float - Q_xa Q_a^-1 (a_float - a_fix), and the
 // fixed solution's DD phase residuals are checked (fix_check_m) before it is
-// output as fixed; a failed check is counted and the fix discarded.
+// output as fixed; a failed check is counted and the fix discarded. With
+// three frequencies the cascade (wide_lane.hpp, rtk_ambiguity.cpp) fixes the
+// extra-wide lanes, then the wide lanes, then L1, each stage conditioning the
+// float on the previous; lanes fixed without L1 give a float solution at the
+// lane-conditioned position and are held (wide_lane_cascade = false: one
+// MLAMBDA over all DDs).
 #pragma once
 
 #include <Eigen/Core>
@@ -173,6 +179,7 @@ struct RtkCounters {
   std::uint64_t wl_rejected = 0;
   std::uint64_t lane_check_rejected = 0;
   std::uint64_t wide_lane_float_epochs = 0;
+  std::uint64_t lane_holds_added = 0;  // lanes held while the first frequency was not fixed
 };
 
 class RtkSolver {
