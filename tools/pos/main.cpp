@@ -192,7 +192,7 @@ int run_lc_mode(const LcArgs& lc, const gici::pos::PosArgs& args) {
     o.lc.preintegration.noise.gyro_bias_random_walk = v[2] * gici::kDegToRad;
     o.lc.preintegration.noise.accel_bias_random_walk = v[3] * 1e-6 * kG;
   }
-  o.lc.position_outlier_chi = lc.outlier_chi > 0.0 ? lc.outlier_chi : 1e300;
+  o.lc.position_outlier_chi = lc.outlier_chi;
   o.lc.velocity_outlier_chi = o.lc.position_outlier_chi;
   o.format.coordinates = args.coordinates == "xyz" ? gici::solution::PosCoordinates::kXyz
                                                    : gici::solution::PosCoordinates::kLlh;

@@ -624,7 +624,7 @@ struct LcEstimator::Impl {
       double r[3];
       last_position_factor_eval(params, r);
       const double norm = Eigen::Map<const Eigen::Vector3d>(r).norm();
-      if (norm > config.position_outlier_chi) {
+      if (config.position_outlier_chi > 0.0 && norm > config.position_outlier_chi) {
         (void)graph->remove_residual(last_position);
         last_position = {};
         ++counters.position_outliers;
@@ -636,7 +636,7 @@ struct LcEstimator::Impl {
       double r[3];
       last_velocity_factor_eval(params, r);
       const double norm = Eigen::Map<const Eigen::Vector3d>(r).norm();
-      if (norm > config.velocity_outlier_chi) {
+      if (config.velocity_outlier_chi > 0.0 && norm > config.velocity_outlier_chi) {
         (void)graph->remove_residual(last_velocity);
         last_velocity = {};
         ++counters.velocity_outliers;

@@ -44,10 +44,9 @@
 // straddling it is cut in two) and the rest integrated again from the new
 // state. An epoch at or before the newest state is refused (counted).
 //
-// Outliers: after a solve, a GNSS position whose whitened residual norm
-// exceeds position_outlier_chi (sqrt of a chi-square quantile, 3 degrees of
-// freedom) is taken out and the epoch solved again (counted); its velocity
-// likewise.
+// Outliers (optional, off by default): after a solve, a GNSS position whose
+// whitened residual norm exceeds position_outlier_chi is taken out and the
+// epoch solved again (counted); its velocity likewise.
 //
 // Memory: every buffer is sized at create(); add_imu(), add_gnss() and
 // state_at() allocate nothing of ours (Ceres allocates inside Solve and per
@@ -84,8 +83,13 @@ struct LcConfig {
   // an RTK fix are optimistic).
   double position_sigma_floor_m = 0.02;
   double velocity_sigma_floor_m_s = 0.02;
-  double position_outlier_chi = 6.0;  // sqrt of chi^2(3) at about 1 - 1e-7
-  double velocity_outlier_chi = 6.0;
+  // Hard rejection (0: off, the default): a GNSS position or velocity whose
+  // whitened post-fit residual norm exceeds this is taken out. On gins-drive a
+  // threshold of 6 (12 cm at the 2 cm floor) rejected 590 good fixes in
+  // bursts: each rejection lets the INS drift, which makes the next fix look
+  // worse.
+  double position_outlier_chi = 0.0;
+  double velocity_outlier_chi = 0.0;
   // Graph.
   int window_size = 10;
   int max_iterations = 10;
