@@ -41,7 +41,7 @@ add_subdirectory(fuzz)
 file(GLOB GICI_REALDATA_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/realdata/*.cpp)
 if(GICI_REALDATA_SOURCES AND "realdata" IN_LIST GICI_TEST_ROOMS)
   gici_test(gici_realdata_tests SOURCES ${GICI_REALDATA_SOURCES}
-            DEPS gici_tool_pos gici_drivers_ubx gici_drivers_imu_log gici_alloc_counter LABELS realdata)
+            DEPS gici_tool_pos gici_drivers_ubx gici_drivers_imu_log gici_scenario gici_alloc_counter LABELS realdata)
   # The gici-pos command-line tests run the real binary.
   add_dependencies(gici_realdata_tests gici-pos)
 endif()

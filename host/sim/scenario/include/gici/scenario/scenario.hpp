@@ -1,0 +1,78 @@
+// A whole simulated scenario: truth trajectory, IMU, GNSS rover and base,
+// scene, and the files written for it.
+//
+// Output folder:
+//   rover.obs, base.obs  RINEX 3.04 observations (rinex::ObsWriter)
+//   nav.rnx              RINEX 3.04 navigation: the ephemerides used, with the
+//                        source file's ionosphere and time parameters
+//   imu.csv              gici IMU CSV (docs/formats.md; imu_log::read_gici_imu_csv)
+//   truth.pos            rover antenna, RTKLIB .pos with velocities, IMU rate
+//   truth.csv            IMU (body origin) position, velocity, roll/pitch/yaw
+//                        against local NED, IMU rate
+//   scenario.yaml        every parameter used, seed included, and the drawn
+//                        IMU biases; loading it repeats the run
+// Two runs of one configuration write identical bytes.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "gici/core/result.hpp"
+#include "gici/core/time.hpp"
+#include "gici/scenario/gnss_sim.hpp"
+#include "gici/scenario/imu_sim.hpp"
+#include "gici/scenario/scene.hpp"
+#include "gici/scenario/trajectory.hpp"
+
+namespace gici::scenario {
+
+struct ScenarioConfig {
+  std::uint64_t seed = 1;
+  std::string nav_file;  // RINEX navigation file of the real satellites
+  GpsTime start = GpsTime::from_week_tow(2176, 282600.0);  // 2021-09-22 06:30:00 GPST
+  TrajectoryConfig trajectory;
+  ImuErrorConfig imu;
+  Eigen::Vector3d lever_arm_b_m{0.4, 0.0, -1.1};  // rover antenna from the IMU, body FRD
+  double gnss_interval_s = 1.0;
+  std::string systems = "GEJC";  // of those with ephemerides in the file
+  GnssErrorConfig gnss;          // rover and base
+  ClockConfig rover_clock;
+  ClockConfig base_clock{1.5e-4, -2.0e-8, 2e-19, 2e-20};
+  Eigen::Vector3d base_offset_enu_m{2400.0, 1800.0, 15.0};  // from the start point
+  SceneProfile scene;  // the rover's; the base is always open sky
+};
+
+// The default: a 5-minute drive near Kamakura (35.31 N, 139.53 E) at the
+// time of the rtk-kamakura data, open sky. nav_file is left to the caller.
+ScenarioConfig default_scenario();
+
+// A scenario YAML (the keys scenario.yaml has; absent keys keep their
+// defaults, unknown keys are errors naming the key). `source` names the text
+// in errors.
+Result<ScenarioConfig> parse_scenario_yaml(std::string_view text, std::string_view source);
+Result<ScenarioConfig> load_scenario_yaml(const std::string& path);
+std::string format_scenario_yaml(const ScenarioConfig& config, const ImuDraws* draws = nullptr);
+
+struct ScenarioSummary {
+  double duration_s = 0.0;
+  std::uint64_t imu_samples = 0;
+  std::uint64_t rover_epochs = 0;  // written (outage epochs are not)
+  std::uint64_t base_epochs = 0;
+  std::vector<EpochCounts> rover_counts;  // one per GNSS epoch, outages included
+  std::uint64_t ephemerides = 0;
+  Eigen::Vector3d base_position_ecef_m = Eigen::Vector3d::Zero();
+  ImuDraws imu;
+};
+
+using Progress = std::function<void(double fraction)>;
+
+// Runs the scenario and writes the files into `out_dir` (created if absent).
+Result<ScenarioSummary> run_scenario(const ScenarioConfig& config, const std::string& out_dir,
+                                     const Progress& progress = {});
+
+}  // namespace gici::scenario

@@ -1,0 +1,329 @@
+#include "gici/scenario/scenario.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "gici/core/constants.hpp"
+#include "gici/estimator/gnss/ephemeris_store.hpp"
+#include "gici/rinex/nav_reader.hpp"
+#include "gici/rinex/writer.hpp"
+#include "gici/solution/pos_file.hpp"
+
+namespace gici::scenario {
+namespace {
+
+struct FileCloser {
+  void operator()(std::FILE* f) const noexcept {
+    if (f != nullptr)
+      std::fclose(f);
+  }
+};
+using File = std::unique_ptr<std::FILE, FileCloser>;
+
+Result<File> open_out(const std::string& path) {
+  File f(std::fopen(path.c_str(), "wb"));
+  if (!f)
+    return make_error(Errc::kIo, "{}: cannot create", path);
+  return f;
+}
+
+Status write_all(std::FILE* f, const std::string& text, const std::string& path) {
+  if (std::fwrite(text.data(), 1, text.size(), f) != text.size())
+    return make_error(Errc::kIo, "{}: write failed", path);
+  return Status::success();
+}
+
+rinex::ObsHeader obs_header(const std::vector<SignalSet>& sets, const std::string& marker,
+                            const Eigen::Vector3d& approx, GpsTime first, double interval) {
+  rinex::ObsHeader h;
+  h.version = 3.04;
+  h.system = 'M';
+  h.station.marker_name = marker;
+  h.station.receiver_type = "GICI-SIM";
+  h.station.antenna_type = "SIM_ISOTROPIC   NONE";
+  h.station.approx_position_ecef_m = std::array<double, 3>{approx.x(), approx.y(), approx.z()};
+  for (const SignalSet& s : sets) {
+    auto& types = h.types[static_cast<std::size_t>(s.system)];
+    for (const SignalCode code : s.signals) {
+      for (const ObservationKind kind : {ObservationKind::kCode, ObservationKind::kPhase,
+                                         ObservationKind::kDoppler, ObservationKind::kSnr}) {
+        rinex::ObsTypeEntry e;
+        const ObservationType type{kind, code};
+        const ShortText text = to_rinex(type);
+        for (std::size_t i = 0; i < 3 && i < text.size; ++i)
+          e.code[i] = text.chars[i];
+        e.type = type;
+        types.push_back(e);
+      }
+    }
+  }
+  h.first_obs = first;
+  h.time_system = "GPS";
+  h.interval_s = interval;
+  h.signal_strength_unit = "DBHZ";
+  return h;
+}
+
+}  // namespace
+
+ScenarioConfig default_scenario() {
+  ScenarioConfig c;
+  // Corners at 5-7 m/s on 10-20 m radii (lateral acceleration 2.5 m/s^2 at most).
+  c.trajectory.segments = {
+      {.kind = SegmentKind::kStop, .duration_s = 20.0},
+      {.kind = SegmentKind::kAccelerate, .speed_m_s = 10.0},
+      {.kind = SegmentKind::kCruise, .distance_m = 150.0},
+      {.kind = SegmentKind::kAccelerate, .speed_m_s = 5.0},
+      {.kind = SegmentKind::kTurn, .angle_deg = 90.0, .radius_m = 12.0},
+      {.kind = SegmentKind::kAccelerate, .speed_m_s = 12.0},
+      {.kind = SegmentKind::kCruise, .distance_m = 300.0},
+      {.kind = SegmentKind::kAccelerate, .speed_m_s = 6.0},
+      {.kind = SegmentKind::kTurn, .angle_deg = -90.0, .radius_m = 15.0},
+      {.kind = SegmentKind::kCruise, .distance_m = 100.0},
+      {.kind = SegmentKind::kDecelerate},
+      {.kind = SegmentKind::kStop, .duration_s = 15.0},
+      {.kind = SegmentKind::kAccelerate, .speed_m_s = 7.0},
+      {.kind = SegmentKind::kTurn, .angle_deg = 180.0, .radius_m = 20.0},
+      {.kind = SegmentKind::kAccelerate, .speed_m_s = 11.0},
+      {.kind = SegmentKind::kCruise, .distance_m = 250.0},
+      {.kind = SegmentKind::kAccelerate, .speed_m_s = 5.0},
+      {.kind = SegmentKind::kTurn, .angle_deg = -90.0, .radius_m = 10.0},
+      {.kind = SegmentKind::kCruise, .duration_s = 20.0},
+      {.kind = SegmentKind::kDecelerate},
+      {.kind = SegmentKind::kStop, .duration_s = 20.0},
+  };
+  return c;
+}
+
+Result<ScenarioSummary> run_scenario(const ScenarioConfig& config, const std::string& out_dir,
+                                     const Progress& progress) {
+  if (!(config.gnss_interval_s >= 0.05 && config.gnss_interval_s <= 60.0))
+    return make_error(Errc::kOutOfRange, "gnss interval {} s outside 0.05 .. 60 s",
+                      config.gnss_interval_s);
+  if (config.start.ns() % kNsPerSecond != 0)
+    return make_error(Errc::kInvalidArgument, "the start time must be a whole GPS second");
+  auto trajectory = Trajectory::create(config.trajectory);
+  if (!trajectory.ok())
+    return trajectory.error();
+  auto nav = rinex::read_nav_file(config.nav_file);
+  if (!nav.ok())
+    return nav.error();
+
+  // Satellites of the systems asked for that have an ephemeris at the start.
+  gnss::EphemerisStore store(64);
+  store.add_all(nav->data);
+  std::vector<SatId> sats;
+  std::vector<SignalSet> signals;
+  for (const SignalSet& s : default_signal_sets())
+    if (config.systems.find(rinex_letter(s.system)) != std::string::npos)
+      signals.push_back(s);
+  for (const KeplerEphemeris& e : nav->data.kepler) {
+    const bool wanted = std::any_of(signals.begin(), signals.end(),
+                                    [&](const SignalSet& s) { return s.system == e.sat.system; });
+    if (wanted && store.select_kepler(e.sat, config.start) != nullptr)
+      sats.push_back(e.sat);
+  }
+  std::sort(sats.begin(), sats.end());
+  sats.erase(std::unique(sats.begin(), sats.end()), sats.end());
+  if (sats.size() < 5)
+    return make_error(Errc::kOutOfRange,
+                      "{}: only {} satellites of systems {} have an ephemeris valid at the start "
+                      "time (the start must fall inside the file's validity)",
+                      config.nav_file, sats.size(), config.systems);
+  std::optional<KlobucharParams> iono = nav->data.iono_utc.gps_klobuchar;
+  if (!iono)
+    iono = nav->data.iono_utc.qzss_klobuchar;
+
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  if (ec)
+    return make_error(Errc::kIo, "{}: cannot create the folder: {}", out_dir, ec.message());
+  const auto path = [&](const char* name) {
+    return (std::filesystem::path(out_dir) / name).string();
+  };
+
+  ScenarioSummary summary;
+  summary.duration_s = trajectory->duration_s();
+  const EnuFrame start_frame(config.trajectory.start);
+  summary.base_position_ecef_m = start_frame.to_ecef(config.base_offset_enu_m);
+
+  // IMU and truth at the IMU rate.
+  const ImuSimOutput imu = simulate_imu(*trajectory, config.start, config.imu, config.seed);
+  summary.imu = imu.draws;
+  summary.imu_samples = imu.samples.size();
+  {
+    auto f = open_out(path("imu.csv"));
+    if (!f.ok())
+      return f.error();
+    std::string text =
+        "# gici IMU CSV: gps_week,gps_tow_s,ax,ay,az (m/s^2, specific force),gx,gy,gz (rad/s), "
+        "body FRD\n"
+        "# source: gici-sim (simulated BMI088-class IMU)\n"
+        "gps_week,gps_tow_s,ax_m_s2,ay_m_s2,az_m_s2,gx_rad_s,gy_rad_s,gz_rad_s\n";
+    for (const SimImuSample& s : imu.samples) {
+      text += fmt::format("{},{:.6f},{:.8f},{:.8f},{:.8f},{:.10f},{:.10f},{:.10f}\n", s.time.week(),
+                          s.time.tow_s(), s.accel_m_s2.x(), s.accel_m_s2.y(), s.accel_m_s2.z(),
+                          s.gyro_rad_s.x(), s.gyro_rad_s.y(), s.gyro_rad_s.z());
+      if (text.size() > (1U << 20)) {
+        GICI_RETURN_IF_ERROR(write_all(f->get(), text, path("imu.csv")));
+        text.clear();
+      }
+    }
+    GICI_RETURN_IF_ERROR(write_all(f->get(), text, path("imu.csv")));
+  }
+  if (progress)
+    progress(0.2);
+  {
+    solution::PosHeader ph;
+    ph.program = "gici-sim";
+    ph.pos_mode = "Truth (simulated rover antenna)";
+    ph.obs_start = config.start;
+    ph.obs_end = config.start + Duration::from_seconds(trajectory->duration_s());
+    solution::PosFormat pf;
+    pf.coordinates = solution::PosCoordinates::kLlh;
+    pf.time_format = solution::PosTimeFormat::kCalendar;
+    pf.velocity = true;
+    pf.time_decimals = 3;
+    auto pos = solution::PosFileWriter::open(path("truth.pos"), ph, pf);
+    if (!pos.ok())
+      return pos.error();
+    auto csv = open_out(path("truth.csv"));
+    if (!csv.ok())
+      return csv.error();
+    std::string text =
+        "# gici-sim truth of the IMU (body origin): GPS week, seconds of week, ECEF position (m), "
+        "ECEF velocity (m/s), roll/pitch/yaw of the body FRD against local NED (deg)\n"
+        "gps_week,gps_tow_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,roll_deg,pitch_deg,yaw_deg\n";
+    for (std::size_t k = 0; k < trajectory->grid_size(); ++k) {
+      const TruthState s = trajectory->grid(k);
+      const GpsTime t = imu.samples[k].time;
+      text +=
+          fmt::format("{},{:.6f},{:.4f},{:.4f},{:.4f},{:.5f},{:.5f},{:.5f},{:.6f},{:.6f},{:.6f}\n",
+                      t.week(), t.tow_s(), s.p_ecef_m.x(), s.p_ecef_m.y(), s.p_ecef_m.z(),
+                      s.v_ecef_m_s.x(), s.v_ecef_m_s.y(), s.v_ecef_m_s.z(), s.roll_rad * kRadToDeg,
+                      s.pitch_rad * kRadToDeg, s.yaw_rad * kRadToDeg);
+      if (text.size() > (1U << 20)) {
+        GICI_RETURN_IF_ERROR(write_all(csv->get(), text, path("truth.csv")));
+        text.clear();
+      }
+      NavSolution sol;
+      sol.time = t;
+      sol.quality = SolutionQuality::kFix;
+      sol.position_ecef_m = s.point_ecef_m(config.lever_arm_b_m);
+      sol.velocity_ecef_m_s = s.point_velocity_ecef_m_s(config.lever_arm_b_m);
+      sol.num_satellites = 0;
+      GICI_RETURN_IF_ERROR(pos->write(sol));
+    }
+    GICI_RETURN_IF_ERROR(write_all(csv->get(), text, path("truth.csv")));
+    GICI_RETURN_IF_ERROR(pos->close());
+  }
+  if (progress)
+    progress(0.4);
+
+  // GNSS rover and base.
+  SceneProfile open_sky;
+  GnssReceiverSim rover("rover", store, iono, sats, signals, config.gnss, config.rover_clock,
+                        config.scene, config.seed);
+  GnssReceiverSim base("base", store, iono, sats, signals, config.gnss, config.base_clock, open_sky,
+                       config.seed);
+  const Trajectory& tr = *trajectory;
+  const Eigen::Vector3d lever = config.lever_arm_b_m;
+  const GpsTime t0 = config.start;
+  const AntennaAt rover_at = [&](GpsTime t) {
+    const TruthState s = tr.at((t - t0).to_seconds());
+    AntennaState a;
+    a.p_ecef_m = s.point_ecef_m(lever);
+    a.heading_rad = s.yaw_rad;
+    a.distance_m = s.distance_m;
+    a.t_s = (t - t0).to_seconds();
+    return a;
+  };
+  const Eigen::Vector3d base_p = summary.base_position_ecef_m;
+  const AntennaAt base_at = [&](GpsTime t) {
+    AntennaState a;
+    a.p_ecef_m = base_p;
+    a.t_s = (t - t0).to_seconds();
+    return a;
+  };
+  const auto interval = Duration::from_seconds(config.gnss_interval_s);
+  const auto n_epochs =
+      static_cast<std::int64_t>(std::floor(tr.duration_s() / config.gnss_interval_s + 1e-9)) + 1;
+  // Epochs whose true reception time would fall outside the trajectory are left out.
+  const double margin_s = 1e-3;
+  auto first_rover = t0;
+  while (
+      (first_rover - Duration::from_seconds(config.rover_clock.initial_bias_s) - t0).to_seconds() <
+      0.0)
+    first_rover = first_rover + interval;
+  auto rover_writer = rinex::ObsWriter::create(
+      path("rover.obs"),
+      obs_header(signals, "ROVER", rover_at(t0).p_ecef_m, first_rover, config.gnss_interval_s));
+  if (!rover_writer.ok())
+    return rover_writer.error();
+  auto base_writer = rinex::ObsWriter::create(
+      path("base.obs"), obs_header(signals, "BASE", base_p, t0, config.gnss_interval_s));
+  if (!base_writer.ok())
+    return base_writer.error();
+  auto epoch = std::make_unique<ObsEpoch>();
+  for (std::int64_t n = 0; n < n_epochs; ++n) {
+    const GpsTime tag = t0 + interval * n;
+    GICI_RETURN_IF_ERROR(base.simulate(tag, base_at, *epoch, nullptr));
+    if (epoch->num_sats > 0) {
+      GICI_RETURN_IF_ERROR((*base_writer)->write_epoch(*epoch));
+      ++summary.base_epochs;
+    }
+    if (tag < first_rover)
+      continue;
+    // The rover's true reception time must lie inside the trajectory.
+    const double bias_guess =
+        rover.clock_bias_s() == 0.0 ? config.rover_clock.initial_bias_s : rover.clock_bias_s();
+    if ((tag - t0).to_seconds() - bias_guess > tr.duration_s() - margin_s)
+      break;
+    EpochCounts counts;
+    GICI_RETURN_IF_ERROR(rover.simulate(tag, rover_at, *epoch, &counts));
+    summary.rover_counts.push_back(counts);
+    if (epoch->num_sats > 0) {
+      GICI_RETURN_IF_ERROR((*rover_writer)->write_epoch(*epoch));
+      ++summary.rover_epochs;
+    }
+    if (progress && n % 30 == 0)
+      progress(0.4 + 0.6 * static_cast<double>(n) / static_cast<double>(n_epochs));
+  }
+  GICI_RETURN_IF_ERROR((*rover_writer)->close());
+  GICI_RETURN_IF_ERROR((*base_writer)->close());
+
+  // The ephemerides used, in satellite and time order.
+  NavData used;
+  used.iono_utc = nav->data.iono_utc;
+  for (const GnssReceiverSim* r : {&rover, &base})
+    for (const KeplerEphemeris* e : r->used_ephemerides())
+      used.kepler.push_back(*e);
+  std::sort(used.kepler.begin(), used.kepler.end(), [](const auto& a, const auto& b) {
+    return a.sat != b.sat ? a.sat < b.sat : (a.toe != b.toe ? a.toe < b.toe : a.source < b.source);
+  });
+  used.kepler.erase(std::unique(used.kepler.begin(), used.kepler.end(),
+                                [](const auto& a, const auto& b) {
+                                  return a.sat == b.sat && a.toe == b.toe && a.source == b.source &&
+                                         a.iode == b.iode;
+                                }),
+                    used.kepler.end());
+  summary.ephemerides = used.kepler.size();
+  GICI_RETURN_IF_ERROR(rinex::write_nav_file(path("nav.rnx"), used));
+
+  {
+    auto f = open_out(path("scenario.yaml"));
+    if (!f.ok())
+      return f.error();
+    GICI_RETURN_IF_ERROR(
+        write_all(f->get(), format_scenario_yaml(config, &imu.draws), path("scenario.yaml")));
+  }
+  if (progress)
+    progress(1.0);
+  return summary;
+}
+
+}  // namespace gici::scenario
