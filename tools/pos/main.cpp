@@ -64,6 +64,8 @@ struct LcArgs {
   int window = 10;
   double position_sigma_floor_m = 0.02;
   double outlier_chi = 0.0;
+  bool nhc = false;
+  bool zupt = false;
   std::string imu_noise;
 };
 
@@ -120,6 +122,14 @@ void add_lc_options(CLI::App& app, LcArgs& lc) {
                  "lc: gyro noise (deg/s/sqrt(Hz)), accelerometer noise (ug/sqrt(Hz)), gyro bias "
                  "random walk (deg/s/sqrt(s)), accelerometer bias random walk (ug/sqrt(s)); "
                  "default: BMI088 data-sheet noise with assumed random walks (imu_model.hpp)")
+      ->group(group);
+  app.add_flag("--nhc", lc.nhc,
+               "lc: non-holonomic constraint at every state (a car: no sideways or vertical "
+               "velocity in the body frame; needs --imu-mounting on the car's axes)")
+      ->group(group);
+  app.add_flag("--zupt", lc.zupt,
+               "lc: zero velocity and zero angular rate at states where the IMU is at rest (its "
+               "scatter over the last second below the alignment thresholds)")
       ->group(group);
   app.add_option("--tum", lc.tum, "lc: also write the trajectory with attitude as TUM")
       ->group(group);
@@ -193,6 +203,8 @@ int run_lc_mode(const LcArgs& lc, const gici::pos::PosArgs& args) {
     o.lc.preintegration.noise.accel_bias_random_walk = v[3] * 1e-6 * kG;
   }
   o.lc.position_outlier_chi = lc.outlier_chi;
+  o.lc.non_holonomic = lc.nhc;
+  o.lc.zero_velocity = lc.zupt;
   o.lc.velocity_outlier_chi = o.lc.position_outlier_chi;
   o.format.coordinates = args.coordinates == "xyz" ? gici::solution::PosCoordinates::kXyz
                                                    : gici::solution::PosCoordinates::kLlh;

@@ -115,8 +115,102 @@ struct LcEstimator::Impl {
         imu_pool(c.window_size + 4),
         position_pool(c.window_size + 4),
         velocity_pool(c.window_size + 4),
-        prior_pool(8) {
+        prior_pool(8),
+        nhc_pool(c.window_size + 4),
+        zero_velocity_pool(c.window_size + 4),
+        zero_rate_pool(c.window_size + 4) {
     align_buffer.reserve(static_cast<std::size_t>(c.preintegration.max_samples));
+    recent.resize(kRecent);
+  }
+
+  // The newest IMU samples (a ring) for the rest detector.
+  static constexpr std::size_t kRecent = 1024;
+  std::vector<ImuSample> recent;
+  std::size_t recent_next = 0, recent_count = 0;
+  void remember(const ImuSample& s) noexcept {
+    recent[recent_next] = s;
+    recent_next = (recent_next + 1) % kRecent;
+    recent_count = std::min(recent_count + 1, kRecent);
+  }
+  // At rest over [t - rest_window_s, t]: every axis' standard deviation
+  // below the alignment thresholds. Gives the mean gyro reading.
+  bool at_rest(BoardTime t, Eigen::Vector3d* mean_gyro, double* gyro_sigma) const noexcept {
+    Eigen::Vector3d sa = Eigen::Vector3d::Zero(), saa = Eigen::Vector3d::Zero();
+    Eigen::Vector3d sg = Eigen::Vector3d::Zero(), sgg = Eigen::Vector3d::Zero();
+    int n = 0;
+    BoardTime oldest = t;
+    const BoardTime from = t - Duration::from_seconds(config.rest_window_s);
+    for (std::size_t i = 0; i < recent_count; ++i) {
+      const ImuSample& s = recent[(recent_next + kRecent - 1 - i) % kRecent];
+      if (s.t > t)
+        continue;
+      if (s.t < from)
+        break;
+      const Eigen::Vector3d a = to_vector(s.accel_m_s2), g = to_vector(s.gyro_rad_s);
+      sa += a;
+      saa += a.cwiseProduct(a);
+      sg += g;
+      sgg += g.cwiseProduct(g);
+      oldest = s.t;
+      ++n;
+    }
+    if (n < 10 || (t - oldest).to_seconds() < 0.9 * config.rest_window_s)
+      return false;
+    const Eigen::Vector3d ma = sa / n, mg = sg / n;
+    const Eigen::Vector3d va = (saa / n - ma.cwiseProduct(ma)).cwiseMax(0.0);
+    const Eigen::Vector3d vg = (sgg / n - mg.cwiseProduct(mg)).cwiseMax(0.0);
+    const double a_std = std::sqrt(va.maxCoeff()), g_std = std::sqrt(vg.maxCoeff());
+    if (a_std > config.alignment.max_accel_std_m_s2 || g_std > config.alignment.max_gyro_std_rad_s)
+      return false;
+    *mean_gyro = mg;
+    *gyro_sigma = std::max(g_std / std::sqrt(static_cast<double>(n)), 1e-4);
+    return true;
+  }
+
+  // The motion constraints of the newest state; true if any was added.
+  bool add_motion_constraints(BoardTime t) {
+    const Blocks b = blocks_of(newest);
+    bool added = false;
+    if (config.non_holonomic) {
+      NonHolonomicFactor* f = nhc_pool.acquire();
+      if (f != nullptr &&
+          f->set(config.nhc_lateral_sigma_m_s, config.nhc_vertical_sigma_m_s).ok()) {
+        const graph::BlockId ids[2] = {b.q, b.sb};
+        if (graph->add_residual(f, nullptr, ids, &nhc_pool).ok()) {
+          ++counters.non_holonomic;
+          added = true;
+        }
+      } else if (f != nullptr) {
+        nhc_pool.release(f);
+      }
+    }
+    Eigen::Vector3d mean_gyro;
+    double gyro_sigma = 0.0;
+    if (config.zero_velocity && at_rest(t, &mean_gyro, &gyro_sigma)) {
+      ZeroVelocityFactor* zv = zero_velocity_pool.acquire();
+      ZeroRateFactor* zr = zero_rate_pool.acquire();
+      if (zv != nullptr && zr != nullptr && zv->set(config.zero_velocity_sigma_m_s).ok() &&
+          zr->set(mean_gyro, gyro_sigma).ok()) {
+        const graph::BlockId v_ids[1] = {b.sb};
+        const graph::BlockId r_ids[2] = {b.q, b.sb};
+        const bool ok_v = graph->add_residual(zv, nullptr, v_ids, &zero_velocity_pool).ok();
+        const bool ok_r = graph->add_residual(zr, nullptr, r_ids, &zero_rate_pool).ok();
+        if (!ok_v)
+          zero_velocity_pool.release(zv);
+        if (!ok_r)
+          zero_rate_pool.release(zr);
+        if (ok_v || ok_r) {
+          ++counters.zero_velocity;
+          added = true;
+        }
+      } else {
+        if (zv != nullptr)
+          zero_velocity_pool.release(zv);
+        if (zr != nullptr)
+          zero_rate_pool.release(zr);
+      }
+    }
+    return added;
   }
 
   LcConfig config;
@@ -151,6 +245,9 @@ struct LcEstimator::Impl {
   graph::FactorPool<GnssPositionFactor> position_pool;
   graph::FactorPool<GnssVelocityFactor> velocity_pool;
   graph::FactorPool<graph::PseudoMeasurementFactor> prior_pool;
+  graph::FactorPool<NonHolonomicFactor> nhc_pool;
+  graph::FactorPool<ZeroVelocityFactor> zero_velocity_pool;
+  graph::FactorPool<ZeroRateFactor> zero_rate_pool;
 
   Status init_graph() {
     graph::GraphConfig g;
@@ -159,14 +256,14 @@ struct LcEstimator::Impl {
     g.max_frequencies = 1;
     g.max_blocks_per_state = 3;
     g.extra_blocks = 0;
-    g.max_residuals = config.window_size * 4 + 8;
+    g.max_residuals = config.window_size * 7 + 8;
     g.max_priors = 2;
     g.max_marginal_dimension = 64;
     g.max_residual_size = 15;
     g.max_blocks_per_residual = 6;
     g.max_iterations = config.max_iterations;
     g.max_solver_time_s = config.max_solver_time_s;
-    g.linear_solver = ceres::DENSE_NORMAL_CHOLESKY;
+    g.linear_solver = ceres::SPARSE_NORMAL_CHOLESKY;
     auto created = graph::Graph::create(g);
     if (!created)
       return created.error();
@@ -290,6 +387,7 @@ struct LcEstimator::Impl {
     const ImuSample previous = last_imu;
     last_imu = sample;
     have_imu = true;
+    remember(sample);
     Status s = add_step(previous, sample);
     if (!s.ok())
       return s;
@@ -550,6 +648,8 @@ struct LcEstimator::Impl {
       return s;
     ++counters.imu_only_states;
     newest_has_gnss = false;
+    if (add_motion_constraints(cut))
+      solve();
     pending_start = cut;
     NavState sn;
     ImuBias bn;
@@ -576,6 +676,7 @@ struct LcEstimator::Impl {
     s = add_gnss_factors(fix, gyro);
     if (!s.ok())
       return s;
+    (void)add_motion_constraints(fix.t);
     mark_gnss_state(fix.t);
     solve();
     screen_outliers();

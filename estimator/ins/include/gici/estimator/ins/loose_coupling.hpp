@@ -62,6 +62,7 @@
 #include "gici/estimator/graph/graph.hpp"
 #include "gici/estimator/ins/alignment.hpp"
 #include "gici/estimator/ins/imu_model.hpp"
+#include "gici/estimator/ins/motion_factors.hpp"
 #include "gici/estimator/ins/preintegration.hpp"
 
 namespace gici::ins {
@@ -94,9 +95,20 @@ struct LcConfig {
   int window_size = 10;
   int max_iterations = 10;
   double max_solver_time_s = 0.05;
-  double max_imu_interval_s = 1.0;  // longest interval without a state
-  double max_gnss_delay_s = 0.5;    // latest a GNSS epoch may arrive and still be used
-  double gnss_timeout_s = 1.5;      // past this without GNSS: dead reckoning
+  double max_imu_interval_s = 0.25;  // longest interval without a state
+  double max_gnss_delay_s = 0.5;     // latest a GNSS epoch may arrive and still be used
+  double gnss_timeout_s = 1.5;       // past this without GNSS: dead reckoning
+  // Motion constraints (motion_factors.hpp), off by default: they need the
+  // body frame on the car's axes (forward-right-down). At every state: the
+  // non-holonomic constraint; when the IMU was at rest over the last
+  // rest_window_s (every axis' standard deviation below the alignment's
+  // thresholds), zero velocity and zero angular rate.
+  bool non_holonomic = false;
+  double nhc_lateral_sigma_m_s = 0.1;
+  double nhc_vertical_sigma_m_s = 0.1;
+  bool zero_velocity = false;
+  double rest_window_s = 1.0;
+  double zero_velocity_sigma_m_s = 0.02;
   // Initialisation.
   StaticAlignmentConfig alignment;
   double static_alignment_s = 5.0;
@@ -138,6 +150,8 @@ struct LcCounters {
   std::uint64_t position_outliers = 0;
   std::uint64_t velocity_outliers = 0;
   std::uint64_t imu_only_states = 0;
+  std::uint64_t non_holonomic = 0;  // constraints added
+  std::uint64_t zero_velocity = 0;  // states found at rest (zero velocity and rate added)
   std::uint64_t solves = 0;
   std::uint64_t solve_failures = 0;
   std::uint64_t reintegrations = 0;
