@@ -217,3 +217,15 @@ add_custom_command(TARGET bmi088_fifo_fuzz_seeds POST_BUILD
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/bmi088_seeds.py ${GICI_SHARED_DATA_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/seeds/bmi088_fifo_fuzz gins-walk/imu_1730.csv
           gins-drive/imu_1934.csv)
+
+# The gici IMU CSV (gici-sim's imu.csv). No such file exists in the shared
+# data: the seed is the head of a gici-sim run, test/fuzz/imu_gici_csv_seed.csv,
+# plus the gins logger's CSV (another layout) for the error paths.
+gici_fuzzer(imu_gici_csv_fuzz
+  SOURCES imu_gici_csv_fuzz.cpp ${CMAKE_SOURCE_DIR}/drivers/imu_log/src/gici_csv.cpp
+  INCLUDES ${CMAKE_SOURCE_DIR}/drivers/imu_log/include
+  DEPS gici_core
+  SEEDS gins-walk/imu_1730.csv)
+add_custom_command(TARGET imu_gici_csv_fuzz_seeds POST_BUILD
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/imu_gici_csv_seed.csv
+          ${CMAKE_CURRENT_BINARY_DIR}/seeds/imu_gici_csv_fuzz/)

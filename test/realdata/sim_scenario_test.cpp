@@ -19,6 +19,7 @@
 #include "gici/estimator/gnss/broadcast_orbit.hpp"
 #include "gici/estimator/gnss/cycle_slip.hpp"
 #include "gici/estimator/gnss/ephemeris_store.hpp"
+#include "gici/imu_log/gici_csv.hpp"
 #include "gici/rinex/nav_reader.hpp"
 #include "gici/rinex/obs_reader.hpp"
 #include "gici/scenario/scenario.hpp"
@@ -165,6 +166,32 @@ TEST_F(SimScenario, GivenOneSeedWhenRunTwiceThenEveryFileIsIdenticalAndAnotherSe
   EXPECT_EQ(scenario::format_scenario_yaml(*again), scenario::format_scenario_yaml(c));
   for (const std::string& dir : {a, b, d})
     std::filesystem::remove_all(dir);
+}
+
+TEST_F(SimScenario, GivenANoiseFreeRunThenImuCsvReadsBackAsTheTruthToItsPrintedDigits) {
+  const std::string dir = temp_dir("imu");
+  const scenario::ScenarioConfig c = noise_free();
+  auto summary = scenario::run_scenario(c, dir);
+  ASSERT_TRUE(summary.ok()) << summary.error().message();
+  auto csv = imu_log::read_gici_imu_csv(dir + "/imu.csv");
+  ASSERT_TRUE(csv.ok()) << csv.error().message();
+  auto trajectory = scenario::Trajectory::create(c.trajectory);
+  ASSERT_TRUE(trajectory.ok());
+  ASSERT_EQ(csv->samples.size(), trajectory->grid_size());
+  ASSERT_EQ(csv->samples.size(), summary->imu_samples);
+  EXPECT_EQ(csv->samples.front().time, c.start);
+  double worst_a = 0.0, worst_g = 0.0;
+  for (std::size_t k = 0; k < csv->samples.size(); k += 7) {
+    const scenario::TruthState t = trajectory->grid(k);
+    for (int i = 0; i < 3; ++i) {
+      const auto u = static_cast<std::size_t>(i);
+      worst_a = std::max(worst_a, std::abs(csv->samples[k].accel_m_s2[u] - t.accel_m_s2[i]));
+      worst_g = std::max(worst_g, std::abs(csv->samples[k].gyro_rad_s[u] - t.gyro_rad_s[i]));
+    }
+  }
+  EXPECT_LE(worst_a, 0.5e-8 + 1e-12);   // 8 decimals
+  EXPECT_LE(worst_g, 0.5e-10 + 1e-14);  // 10 decimals
+  std::filesystem::remove_all(dir);
 }
 
 TEST_F(SimScenario, GivenNoiseFreeObservationsWhenSppThenItLandsOnTheTruthWithinCentimetres) {
