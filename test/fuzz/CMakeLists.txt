@@ -229,3 +229,16 @@ gici_fuzzer(imu_gici_csv_fuzz
 add_custom_command(TARGET imu_gici_csv_fuzz_seeds POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/imu_gici_csv_seed.csv
           ${CMAKE_CURRENT_BINARY_DIR}/seeds/imu_gici_csv_fuzz/)
+
+# gici-sim scenario files (YAML). No scenario file exists in the shared data:
+# the seed is the default scenario as gici-sim writes it, test/fuzz/scenario_seed.yaml.
+gici_fuzzer(scenario_yaml_fuzz
+  SOURCES scenario_yaml_fuzz.cpp ${CMAKE_SOURCE_DIR}/host/sim/scenario/src/scenario_yaml.cpp
+          ${CMAKE_SOURCE_DIR}/host/sim/scenario/src/scene.cpp
+          ${CMAKE_SOURCE_DIR}/host/sim/scenario/src/defaults.cpp
+  INCLUDES ${CMAKE_SOURCE_DIR}/host/sim/scenario/include ${CMAKE_SOURCE_DIR}/estimator/ins/include
+           ${CMAKE_SOURCE_DIR}/estimator/gnss/include
+  DEPS gici_core)
+add_custom_command(TARGET scenario_yaml_fuzz_seeds POST_BUILD
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/scenario_seed.yaml
+          ${CMAKE_CURRENT_BINARY_DIR}/seeds/scenario_yaml_fuzz/)
