@@ -43,5 +43,5 @@ if(GICI_REALDATA_SOURCES AND "realdata" IN_LIST GICI_TEST_ROOMS)
   gici_test(gici_realdata_tests SOURCES ${GICI_REALDATA_SOURCES}
             DEPS gici_tool_pos gici_drivers_ubx gici_drivers_imu_log gici_scenario gici_alloc_counter LABELS realdata)
   # The gici-pos command-line tests run the real binary.
-  add_dependencies(gici_realdata_tests gici-pos)
+  add_dependencies(gici_realdata_tests gici-pos gici-sim)
 endif()

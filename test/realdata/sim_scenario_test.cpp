@@ -5,8 +5,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <sys/wait.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -394,6 +397,38 @@ TEST_F(SimScenario, GivenUrbanScenesThenSatellitesAreBlockedNlosAppearsAndOutage
   EXPECT_LT(los["dense-urban"], los["urban"]);
   EXPECT_GT(nlos["urban"], 0.5);
   EXPECT_GT(nlos["dense-urban"], nlos["urban"]);
+}
+
+}  // namespace
+}  // namespace gici
+
+namespace gici {
+namespace {
+
+int run_command(const std::string& command) {
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST(SimCommand, GivenTheWrittenScenarioWhenGiciSimRunsItAgainThenTheFilesAreIdentical) {
+  if (!std::filesystem::exists(kNav))
+    GTEST_SKIP() << "real data folder " << std::filesystem::path(kNav).parent_path()
+                 << " is absent";
+  const std::string sim = std::string(GICI_BINARY_DIR) + "/tools/sim/gici-sim";
+  const std::string a = temp_dir("cli_a"), b = temp_dir("cli_b");
+  EXPECT_EQ(run_command(sim + " --help > /dev/null"), 0);
+  EXPECT_EQ(run_command(sim + " -q --scene moon -o " + a + " 2> /dev/null"), 1);
+  ASSERT_EQ(
+      run_command(sim + " -q --nav " + kNav + " --scene urban --outage 50,60 --seed 3 -o " + a), 0);
+  const std::string yaml = slurp(a + "/scenario.yaml");
+  EXPECT_NE(yaml.find("seed: 3\n"), std::string::npos);
+  EXPECT_NE(yaml.find("profile: \"urban\""), std::string::npos);
+  EXPECT_NE(yaml.find("outages_s: [[50, 60]]"), std::string::npos);
+  ASSERT_EQ(run_command(sim + " -q -c " + a + "/scenario.yaml -o " + b), 0);
+  for (const char* f : {"rover.obs", "base.obs", "nav.rnx", "imu.csv", "truth.pos", "truth.csv"})
+    EXPECT_TRUE(slurp(a + "/" + f) == slurp(b + "/" + f)) << f;
+  std::filesystem::remove_all(a);
+  std::filesystem::remove_all(b);
 }
 
 }  // namespace
