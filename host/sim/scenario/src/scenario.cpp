@@ -100,6 +100,11 @@ Result<ScenarioSummary> run_scenario(const ScenarioConfig& config, const std::st
   }
   std::sort(sats.begin(), sats.end());
   sats.erase(std::unique(sats.begin(), sats.end()), sats.end());
+  // Only the systems with satellites go into the observation headers.
+  std::erase_if(signals, [&](const SignalSet& set) {
+    return std::none_of(sats.begin(), sats.end(),
+                        [&](SatId sat) { return sat.system == set.system; });
+  });
   if (sats.size() < 5)
     return make_error(Errc::kOutOfRange,
                       "{}: only {} satellites of systems {} have an ephemeris valid at the start "
