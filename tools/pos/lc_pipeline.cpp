@@ -10,6 +10,7 @@
 
 #include "gici/core/constants.hpp"
 #include "gici/core/geodesy.hpp"
+#include "gici/imu_log/gici_csv.hpp"
 #include "gici/imu_log/gins_csv.hpp"
 #include "gici/imu_log/rtklib_tag.hpp"
 #include "gici/solution/tum_file.hpp"
@@ -84,27 +85,64 @@ Result<LcSummary> run_lc(const LcOptions& options) {
   LcSummary summary;
 
   // --- Inputs ---------------------------------------------------------------------------
-  const std::string tag_path = options.imu_tag.empty() ? options.imu + ".tag" : options.imu_tag;
-  auto tag = imu_log::read_rtklib_tag(tag_path);
-  if (!tag)
-    return tag.error();
-  if (tag->records.empty())
-    return make_error(Errc::kInvalidArgument, "{}: no time-tag records", tag_path);
-  std::error_code ec;
-  const auto csv_size = std::filesystem::file_size(options.imu, ec);
-  if (ec)
-    return make_error(Errc::kIo, "{}: {}", options.imu, ec.message());
-  // The logger counts CRLF line ends; a copy with LF only is shorter than the
-  // tag's final size.
-  imu_log::ParseOptions parse;
-  parse.logged_with_crlf = tag->records.back().file_size > csv_size;
-  auto log = imu_log::read_gins_imu_csv(options.imu, parse);
-  if (!log)
-    return log.error();
-  summary.imu_dropped_lines = log->dropped_lines;
-  auto fit = imu_log::fit_counter_to_gps(*log, *tag);
-  if (!fit)
-    return fit.error();
+  // The IMU log: a gici IMU CSV (GPS-stamped; '#' or "gps_week" first) or a
+  // gins text log stamped by its counter, placed in GPS time by its .tag.
+  bool gps_stamped = false;
+  {
+    std::FILE* probe = std::fopen(options.imu.c_str(), "rb");
+    if (probe == nullptr)
+      return make_error(Errc::kIo, "{}: cannot be opened", options.imu);
+    char head[16] = {};
+    const std::size_t n = std::fread(head, 1, sizeof(head) - 1, probe);
+    std::fclose(probe);
+    const std::string_view h(head, n);
+    gps_stamped = h.starts_with("#") || h.starts_with("gps_week");
+  }
+  std::string tag_path;
+  std::vector<ImuSample> raw_samples;
+  std::optional<imu_log::CounterToGps> fit;
+  if (gps_stamped) {
+    auto csv = imu_log::read_gici_imu_csv(options.imu);
+    if (!csv)
+      return csv.error();
+    raw_samples.reserve(csv->samples.size());
+    for (const imu_log::GiciImuRecord& r : csv->samples) {
+      ImuSample s;
+      s.t = BoardTime::from_ns(r.time.ns());
+      s.accel_m_s2 = r.accel_m_s2;
+      s.gyro_rad_s = r.gyro_rad_s;
+      raw_samples.push_back(s);
+    }
+  } else {
+    tag_path = options.imu_tag.empty() ? options.imu + ".tag" : options.imu_tag;
+    auto tag = imu_log::read_rtklib_tag(tag_path);
+    if (!tag)
+      return tag.error();
+    if (tag->records.empty())
+      return make_error(Errc::kInvalidArgument, "{}: no time-tag records", tag_path);
+    std::error_code ec;
+    const auto csv_size = std::filesystem::file_size(options.imu, ec);
+    if (ec)
+      return make_error(Errc::kIo, "{}: {}", options.imu, ec.message());
+    // The logger counts CRLF line ends; a copy with LF only is shorter than
+    // the tag's final size.
+    imu_log::ParseOptions parse;
+    parse.logged_with_crlf = tag->records.back().file_size > csv_size;
+    auto log = imu_log::read_gins_imu_csv(options.imu, parse);
+    if (!log)
+      return log.error();
+    summary.imu_dropped_lines = log->dropped_lines;
+    auto counter = imu_log::fit_counter_to_gps(*log, *tag);
+    if (!counter)
+      return counter.error();
+    fit = *counter;
+    raw_samples.reserve(log->samples.size());
+    for (const ImuSample& raw : log->samples) {
+      ImuSample s = raw;
+      s.t = BoardTime::from_ns(fit->to_gps(raw.t).ns());
+      raw_samples.push_back(s);
+    }
+  }
   auto gnss_file = solution::read_pos_file(options.gnss);
   if (!gnss_file)
     return gnss_file.error();
@@ -114,10 +152,9 @@ Result<LcSummary> run_lc(const LcOptions& options) {
 
   const Eigen::Matrix3d c_mount = mounting_matrix(options.mounting_rpy_deg);
   std::vector<ImuSample> imu;
-  imu.reserve(log->samples.size());
-  for (const ImuSample& raw : log->samples) {
+  imu.reserve(raw_samples.size());
+  for (const ImuSample& raw : raw_samples) {
     ImuSample s = raw;
-    s.t = BoardTime::from_ns(fit->to_gps(raw.t).ns());
     const Eigen::Vector3d a =
         c_mount * Eigen::Vector3d(raw.accel_m_s2[0], raw.accel_m_s2[1], raw.accel_m_s2[2]);
     const Eigen::Vector3d w =
@@ -134,6 +171,8 @@ Result<LcSummary> run_lc(const LcOptions& options) {
   // --- IMU time offset --------------------------------------------------------------------
   if (options.imu_time_offset_s) {
     summary.time_offset_s = *options.imu_time_offset_s;
+  } else if (gps_stamped) {
+    summary.time_offset_s = 0.0;  // stamped in GPS time by the logger
   } else {
     // Course from central differences of the positions (a solution file's
     // velocities may be differences over the past interval, which lag).
@@ -196,6 +235,16 @@ Result<LcSummary> run_lc(const LcOptions& options) {
           fix.has_velocity = true;
           fix.velocity_ecef_m_s = *g.velocity_ecef_m_s;
           fix.velocity_cov_m2_s2 = g.velocity_cov_ecef_m2;
+        } else if (next > 0 && next + 1 < gnss.size()) {
+          // No velocity in the file: a central difference of the positions,
+          // for the heading only.
+          const double dt = (gnss[next + 1].time - gnss[next - 1].time).to_seconds();
+          if (dt > 0.0 && dt <= 2.0) {
+            fix.has_velocity = true;
+            fix.velocity_for_heading_only = true;
+            fix.velocity_ecef_m_s =
+                (gnss[next + 1].position_ecef_m - gnss[next - 1].position_ecef_m) / dt;
+          }
         }
         (void)lc.add_gnss(fix);  // refusals are counted by the estimator
       }
@@ -262,7 +311,10 @@ Result<LcSummary> run_lc(const LcOptions& options) {
   // --- Output ----------------------------------------------------------------------------------
   solution::PosHeader header;
   header.program = "gici-pos (gici-fw) --mode lc";
-  header.input_files = {options.imu, tag_path, options.gnss};
+  header.input_files = {options.imu};
+  if (!tag_path.empty())
+    header.input_files.push_back(tag_path);
+  header.input_files.push_back(options.gnss);
   header.pos_mode = "GNSS/INS loose coupling";
   if (!out.empty()) {
     header.obs_start = out.front().time;

@@ -577,7 +577,7 @@ struct LcEstimator::Impl {
       return rp.error();
     last_position = *rp;
     last_position_factor = pf;
-    if (config.use_velocity && fix.has_velocity) {
+    if (config.use_velocity && fix.has_velocity && !fix.velocity_for_heading_only) {
       GnssVelocityFactor* vf = velocity_pool.acquire();
       if (vf == nullptr)
         return make_error(Errc::kOverflow, "LC: velocity factors exhausted");

@@ -74,6 +74,10 @@ struct GnssFix {
   bool has_velocity = false;
   Eigen::Vector3d velocity_ecef_m_s = Eigen::Vector3d::Zero();
   Eigen::Matrix3d velocity_cov_m2_s2 = Eigen::Matrix3d::Identity();
+  // The velocity was derived from neighbouring positions (a solution file
+  // without velocities): used to set the heading, never as a factor (it is
+  // correlated with the positions).
+  bool velocity_for_heading_only = false;
 };
 
 struct LcConfig {
