@@ -72,8 +72,8 @@ struct LcArgs {
 void add_lc_options(CLI::App& app, LcArgs& lc) {
   const char* group = "Loose coupling (--mode lc)";
   app.add_option("--imu", lc.imu,
-                 "lc: IMU text log, one sample a line: ax,ay,az (g), gx,gy,gz (deg/s), t (ms "
-                 "counter)")
+                 "lc: IMU log: a gins text log (ax,ay,az in g, gx,gy,gz in deg/s, t ms counter; "
+                 "with its .tag) or a gici IMU CSV (GPS-stamped, m/s^2, rad/s, body FRD)")
       ->group(group);
   app.add_option("--imu-tag", lc.imu_tag,
                  "lc: RTKLIB time-tag file of the IMU log (default: the log's name + .tag)")
@@ -93,7 +93,8 @@ void add_lc_options(CLI::App& app, LcArgs& lc) {
       ->capture_default_str();
   app.add_option("--imu-time-offset", lc.time_offset,
                  "lc: seconds added to the IMU stamps (true time = stamp + offset), or auto: "
-                 "estimated from the turns of the drive")
+                 "estimated from the turns of the drive for a counter-stamped log, 0 for a "
+                 "GPS-stamped gici IMU CSV")
       ->group(group)
       ->capture_default_str();
   app.add_option("--outages", lc.outages,
