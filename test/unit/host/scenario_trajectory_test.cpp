@@ -214,3 +214,23 @@ TEST(ScenarioImu, GivenTheDefaultErrorsThenTheWhiteNoiseMatchesTheBmi088Density)
 
 }  // namespace
 }  // namespace gici::scenario
+
+namespace gici::scenario {
+namespace {
+
+TEST(ScenarioTrajectory, GivenTimesJustPastTheEndsThenTheCarKeepsItsEndMotion) {
+  TrajectoryConfig c;
+  c.segments = {{.kind = SegmentKind::kAccelerate, .speed_m_s = 10.0},
+                {.kind = SegmentKind::kCruise, .duration_s = 5.0}};
+  auto tr = Trajectory::create(c);
+  ASSERT_TRUE(tr.ok());
+  const TruthState end = tr->at(tr->duration_s());
+  const TruthState after = tr->at(tr->duration_s() + 0.5);
+  EXPECT_NEAR((after.p_ecef_m - end.p_ecef_m).norm(), 5.0, 1e-6);
+  EXPECT_LT((after.v_ecef_m_s - end.v_ecef_m_s).norm(), 1e-5);
+  const TruthState before = tr->at(-0.5);
+  EXPECT_LT((before.p_ecef_m - tr->grid(0).p_ecef_m).norm(), 1e-9);  // standing at the start
+}
+
+}  // namespace
+}  // namespace gici::scenario

@@ -13,6 +13,7 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr double kMinTurnSpeed_m_s = 0.5;
 constexpr double kStandingSpeed_m_s = 1e-9;
+constexpr double kExtension_s = 1.0;
 
 // The segment shape: 0 -> 1 by a raised cosine over `ramp`, 1, then back
 // to 0 over the last `ramp` of `total` (total >= 2 ramp).
@@ -237,9 +238,11 @@ TruthState Trajectory::grid(std::size_t k) const {
 }
 
 TruthState Trajectory::at(double t_s) const {
-  t_s = std::clamp(t_s, 0.0, duration_s_);
-  auto k = static_cast<std::size_t>(std::floor(t_s / step_s_));
-  k = std::min(k, nodes_.size() - 1);
+  // Up to a second past either end the car keeps its end motion (the GNSS
+  // Doppler differences reach 50 ms beyond the first and last epochs).
+  t_s = std::clamp(t_s, -kExtension_s, duration_s_ + kExtension_s);
+  const double last = static_cast<double>(nodes_.size() - 1);
+  const auto k = static_cast<std::size_t>(std::clamp(std::floor(t_s / step_s_), 0.0, last));
   const double t_k = static_cast<double>(k) * step_s_;
   const double dt = t_s - t_k;
   if (dt == 0.0)

@@ -99,7 +99,9 @@ class Trajectory {
   // Grid points k = 0 .. grid_size() - 1 at t = k * step_s().
   [[nodiscard]] std::size_t grid_size() const noexcept { return nodes_.size(); }
   [[nodiscard]] TruthState grid(std::size_t k) const;
-  // Any t in [0, duration]: one Runge-Kutta step from the grid point before it.
+  // Any t in [0, duration] (and up to 1 s beyond either end, where the car
+  // keeps its end motion): one Runge-Kutta step from the nearest grid point
+  // before it (the first or last one beyond the ends).
   [[nodiscard]] TruthState at(double t_s) const;
   [[nodiscard]] const TrajectoryConfig& config() const noexcept { return config_; }
 
