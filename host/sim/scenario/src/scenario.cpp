@@ -172,16 +172,21 @@ Result<ScenarioSummary> run_scenario(const ScenarioConfig& config, const std::st
       return csv.error();
     std::string text =
         "# gici-sim truth of the IMU (body origin): GPS week, seconds of week, ECEF position (m), "
-        "ECEF velocity (m/s), roll/pitch/yaw of the body FRD against local NED (deg)\n"
-        "gps_week,gps_tow_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,roll_deg,pitch_deg,yaw_deg\n";
+        "ECEF velocity (m/s), roll/pitch/yaw of the body FRD against local NED (deg), WGS 84 "
+        "latitude/longitude (deg) and height (m), NED velocity (m/s)\n"
+        "gps_week,gps_tow_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,roll_deg,pitch_deg,yaw_deg,lat_deg,"
+        "lon_deg,h_m,vn_m_s,ve_m_s,vd_m_s\n";
     for (std::size_t k = 0; k < trajectory->grid_size(); ++k) {
       const TruthState s = trajectory->grid(k);
       const GpsTime t = imu.samples[k].time;
-      text +=
-          fmt::format("{},{:.6f},{:.4f},{:.4f},{:.4f},{:.5f},{:.5f},{:.5f},{:.6f},{:.6f},{:.6f}\n",
-                      t.week(), t.tow_s(), s.p_ecef_m.x(), s.p_ecef_m.y(), s.p_ecef_m.z(),
-                      s.v_ecef_m_s.x(), s.v_ecef_m_s.y(), s.v_ecef_m_s.z(), s.roll_rad * kRadToDeg,
-                      s.pitch_rad * kRadToDeg, s.yaw_rad * kRadToDeg);
+      text += fmt::format(
+          "{},{:.6f},{:.4f},{:.4f},{:.4f},{:.5f},{:.5f},{:.5f},{:.6f},{:.6f},{:.6f},{:.10f},{:.10f}"
+          ","
+          "{:.4f},{:.5f},{:.5f},{:.5f}\n",
+          t.week(), t.tow_s(), s.p_ecef_m.x(), s.p_ecef_m.y(), s.p_ecef_m.z(), s.v_ecef_m_s.x(),
+          s.v_ecef_m_s.y(), s.v_ecef_m_s.z(), s.roll_rad * kRadToDeg, s.pitch_rad * kRadToDeg,
+          s.yaw_rad * kRadToDeg, s.llh.lat_rad * kRadToDeg, s.llh.lon_rad * kRadToDeg, s.llh.h_m,
+          s.v_ned_m_s.x(), s.v_ned_m_s.y(), s.v_ned_m_s.z());
       if (text.size() > (1U << 20)) {
         GICI_RETURN_IF_ERROR(write_all(csv->get(), text, path("truth.csv")));
         text.clear();

@@ -7,8 +7,9 @@
 //                        source file's ionosphere and time parameters
 //   imu.csv              gici IMU CSV (docs/formats.md; imu_log::read_gici_imu_csv)
 //   truth.pos            rover antenna, RTKLIB .pos with velocities, IMU rate
-//   truth.csv            IMU (body origin) position, velocity, roll/pitch/yaw
-//                        against local NED, IMU rate
+//   truth.csv            IMU (body origin) ECEF position and velocity, roll/pitch/yaw
+//                        against local NED, latitude/longitude/height, NED velocity;
+//                        IMU rate
 //   scenario.yaml        every parameter used, seed included, and the drawn
 //                        IMU biases; loading it repeats the run
 // Two runs of one configuration write identical bytes.
