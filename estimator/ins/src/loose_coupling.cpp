@@ -121,6 +121,27 @@ struct LcEstimator::Impl {
         zero_rate_pool(c.window_size + 4) {
     align_buffer.reserve(static_cast<std::size_t>(c.preintegration.max_samples));
     recent.resize(kRecent);
+    slots.resize(static_cast<std::size_t>(c.window_size) + 1);
+    intervals.reserve(static_cast<std::size_t>(c.window_size) + 1);
+    for (int i = 0; i <= c.window_size; ++i)
+      intervals.emplace_back(c.preintegration);
+  }
+
+  // Per graph state slot: the IMU factor into the state and its steps (for
+  // splitting it when a late epoch falls inside), whether GNSS constrains it,
+  // the IMU rate at its time.
+  struct Slot {
+    graph::ResidualId imu_in;
+    bool has_gnss = false;
+    Eigen::Vector3d gyro = Eigen::Vector3d::Zero();
+  };
+  std::vector<Slot> slots;
+  std::vector<Preintegration> intervals;
+  Slot& slot(graph::StateId s) noexcept { return slots[static_cast<std::size_t>(s.index)]; }
+  static void copy_steps(const Preintegration& from, Preintegration& to) noexcept {
+    to.reset(from.linearisation_bias());
+    for (const Preintegration::Step& st : from.steps())
+      (void)to.add(st.dt, st.accel, st.gyro);
   }
 
   // The newest IMU samples (a ring) for the rest detector.
@@ -421,25 +442,8 @@ struct LcEstimator::Impl {
       try_align();
       return Status::success();
     }
-    if (stage == Stage::kGraph && fix.t == graph->state_time(newest).value() && !newest_has_gnss) {
-      // The epoch of a state added without GNSS: it joins that state.
-      last_fix = fix;
-      Status s = add_gnss_factors(fix, newest_gyro);
-      if (!s.ok())
-        return s;
-      mark_gnss_state(fix.t);
-      solve();
-      screen_outliers();
-      refresh_pending();
-      return Status::success();
-    }
-    if (stage == Stage::kGraph && !(fix.t > graph->state_time(newest).value())) {
-      ++counters.gnss_too_old;
-      return make_error(Errc::kOutOfRange,
-                        "LC: GNSS epoch at {:.3f} s is not after the newest state ({:.3f} s)",
-                        fix.t.since_epoch().to_seconds(),
-                        graph->state_time(newest).value().since_epoch().to_seconds());
-    }
+    if (stage == Stage::kGraph && !(fix.t > graph->state_time(newest).value()))
+      return place_in_window(fix);
     if (stage == Stage::kHeadingPending && fix.t < pending_start) {
       ++counters.gnss_too_old;
       return make_error(Errc::kOutOfRange, "LC: GNSS epoch at {:.3f} s is older than the attitude",
@@ -460,6 +464,113 @@ struct LcEstimator::Impl {
       return Status::success();
     }
     return process_fix(fix);
+  }
+
+  // An epoch at or before the newest state: it joins a state of its time
+  // that has no GNSS yet, or a state is inserted for it by splitting the IMU
+  // interval it falls in.
+  Status place_in_window(const GnssFix& fix) {
+    auto refuse = [&](const char* why) {
+      ++counters.gnss_too_old;
+      return make_error(Errc::kOutOfRange, "LC: GNSS epoch at {:.3f} s {}",
+                        fix.t.since_epoch().to_seconds(), why);
+    };
+    int after = -1;
+    for (int i = 0; i < graph->num_states(); ++i) {
+      const graph::StateId st = graph->state_at(i);
+      const BoardTime ts = graph->state_time(st).value();
+      if (ts == fix.t) {
+        if (slot(st).has_gnss)
+          return refuse("repeats an epoch already used");
+        last_fix = fix;
+        Status s = add_gnss_factors_at(st, fix, slot(st).gyro);
+        if (!s.ok())
+          return s;
+        if (st.index != newest.index || st.generation != newest.generation) {
+          last_position = {};
+          last_velocity = {};
+        }
+        mark_gnss_state(fix.t, st);
+        ++counters.gnss_joined;
+        solve();
+        screen_outliers();
+        refresh_pending();
+        return Status::success();
+      }
+      if (ts > fix.t) {
+        after = i;
+        break;
+      }
+    }
+    if (after <= 0)
+      return refuse("is older than the window");
+    if (graph->full()) {
+      // Room for the new state; the epoch must still fall inside the window.
+      Status m = graph->marginalize_oldest();
+      if (!m.ok())
+        return m;
+      --after;
+      if (after <= 0)
+        return refuse("is older than the window");
+    }
+    const graph::StateId a = graph->state_at(after - 1);
+    const graph::StateId b = graph->state_at(after);
+    const BoardTime ta = graph->state_time(a).value();
+    Preintegration& interval = intervals[static_cast<std::size_t>(b.index)];
+    if (!slot(b).imu_in.valid() || interval.sample_count() == 0)
+      return refuse("falls in an interval without IMU steps");
+    NavState sa;
+    ImuBias ba;
+    read_state(a, &sa, &ba);
+    const Eigen::Vector3d gyro = split_steps(interval, (fix.t - ta).to_seconds(), ba, &head, &tail);
+    if (head.sample_count() == 0 || tail.sample_count() == 0)
+      return refuse("falls at the edge of an IMU interval");
+    Status s = graph->remove_residual(slot(b).imu_in);
+    if (!s.ok())
+      return s;
+    auto k = graph->insert_state(fix.t);
+    if (!k)
+      return k.error();
+    const NavState sk = head.predict(sa, ba);
+    double p[3], q[4], sb[9];
+    pack_state(sk, ba, p, q, sb);
+    auto bp = graph->add_block(*k, graph::BlockKind::kVector, std::span<const double>(p, 3));
+    auto bq = graph->add_block(*k, graph::BlockKind::kQuaternion, std::span<const double>(q, 4));
+    auto bsb = graph->add_block(*k, graph::BlockKind::kVector, std::span<const double>(sb, 9));
+    if (!bp || !bq || !bsb)
+      return make_error(Errc::kOverflow, "LC: graph blocks exhausted");
+    const Blocks blk_a = blocks_of(a), blk_b = blocks_of(b);
+    ImuFactor* f_ak = imu_pool.acquire();
+    ImuFactor* f_kb = imu_pool.acquire();
+    if (f_ak == nullptr || f_kb == nullptr)
+      return make_error(Errc::kOverflow, "LC: IMU factors exhausted");
+    if (!f_ak->set(head).ok() || !f_kb->set(tail).ok()) {
+      imu_pool.release(f_ak);
+      imu_pool.release(f_kb);
+      return make_error(Errc::kInternal, "LC: split IMU interval not usable");
+    }
+    const graph::BlockId ids_ak[6] = {blk_a.p, blk_a.q, blk_a.sb, *bp, *bq, *bsb};
+    const graph::BlockId ids_kb[6] = {*bp, *bq, *bsb, blk_b.p, blk_b.q, blk_b.sb};
+    auto r_ak = graph->add_residual(f_ak, nullptr, ids_ak, &imu_pool);
+    auto r_kb = graph->add_residual(f_kb, nullptr, ids_kb, &imu_pool);
+    if (!r_ak || !r_kb)
+      return make_error(Errc::kOverflow, "LC: residual blocks exhausted");
+    slot(*k) = Slot{*r_ak, false, gyro};
+    copy_steps(head, intervals[static_cast<std::size_t>(k->index)]);
+    slot(b).imu_in = *r_kb;
+    copy_steps(tail, interval);
+    last_fix = fix;
+    s = add_gnss_factors_at(*k, fix, gyro);
+    if (!s.ok())
+      return s;
+    last_position = {};
+    last_velocity = {};
+    (void)add_motion_constraints(fix.t);
+    mark_gnss_state(fix.t, *k);
+    ++counters.gnss_inserted;
+    solve();
+    refresh_pending();
+    return Status::success();
   }
 
   Status process_fix(const GnssFix& fix) {
@@ -531,8 +642,10 @@ struct LcEstimator::Impl {
     pending.reset(b0);
     for (const Preintegration::Step& st : tail.steps())
       (void)pending.add(st.dt, st.accel, st.gyro);
+    slot(newest) = Slot{graph::ResidualId{}, false, gyro};
+    intervals[static_cast<std::size_t>(newest.index)].reset(b0);
     gnss_states = 0;
-    mark_gnss_state(fix.t);
+    mark_gnss_state(fix.t, newest);
     solve();
     return Status::success();
   }
@@ -556,7 +669,10 @@ struct LcEstimator::Impl {
   graph::ResidualId last_position, last_velocity;
 
   Status add_gnss_factors(const GnssFix& fix, const Eigen::Vector3d& gyro) {
-    const Blocks b = blocks_of(newest);
+    return add_gnss_factors_at(newest, fix, gyro);
+  }
+  Status add_gnss_factors_at(graph::StateId at, const GnssFix& fix, const Eigen::Vector3d& gyro) {
+    const Blocks b = blocks_of(at);
     last_position = {};
     last_velocity = {};
     last_position_factor = nullptr;
@@ -634,20 +750,23 @@ struct LcEstimator::Impl {
     if (!r)
       return r.error();
     newest = *state;
+    slot(newest) =
+        Slot{*r, false,
+             interval.steps().empty() ? Eigen::Vector3d::Zero() : interval.steps().back().gyro};
+    copy_steps(interval, intervals[static_cast<std::size_t>(newest.index)]);
     return Status::success();
   }
 
   Status add_imu_only_state(BoardTime cut) {
     const double dt = (cut - pending_start).to_seconds();
     const ImuBias bias = pending.linearisation_bias();
-    newest_gyro = split_steps(pending, dt, bias, &head, &tail);
+    (void)split_steps(pending, dt, bias, &head, &tail);
     if (head.sample_count() == 0)
       return Status::success();
     Status s = append_from(head, cut);
     if (!s.ok())
       return s;
     ++counters.imu_only_states;
-    newest_has_gnss = false;
     if (add_motion_constraints(cut))
       solve();
     pending_start = cut;
@@ -677,7 +796,7 @@ struct LcEstimator::Impl {
     if (!s.ok())
       return s;
     (void)add_motion_constraints(fix.t);
-    mark_gnss_state(fix.t);
+    mark_gnss_state(fix.t, newest);
     solve();
     screen_outliers();
     read_state(newest, &sn, &bn);
@@ -688,15 +807,13 @@ struct LcEstimator::Impl {
     return Status::success();
   }
 
-  bool newest_has_gnss = false;
-  Eigen::Vector3d newest_gyro = Eigen::Vector3d::Zero();  // the IMU rate at the newest state
-
-  void mark_gnss_state(BoardTime t) noexcept {
+  void mark_gnss_state(BoardTime t, graph::StateId at) noexcept {
     ++counters.gnss_used;
     ++gnss_states;
+    if (!have_gnss_state || t > newest_gnss_t)
+      newest_gnss_t = t;
     have_gnss_state = true;
-    newest_gnss_t = t;
-    newest_has_gnss = true;
+    slot(at).has_gnss = true;
   }
 
   // The interval since the newest state, integrated again at its new bias.

@@ -5,7 +5,9 @@
 // velocities (2 cm/s noise) at 4 Hz.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <optional>
 #include <random>
 #include <vector>
@@ -37,6 +39,9 @@ struct Scenario {
   bool noise = true;
   double outage_from = -1.0, outage_to = -1.0;
   double gnss_delay_s = 0.0;  // delivery delay of each GNSS epoch
+  // Alternating delays (epoch k: first, k+1: second) when set: with a
+  // difference above the GNSS interval the epochs arrive out of order.
+  double gnss_delay_even_s = -1.0, gnss_delay_odd_s = -1.0;
 };
 
 struct LcRun {
@@ -63,7 +68,8 @@ LcRun run_scenario(const Scenario& sc, LcConfig config = {}) {
   const double accel_sigma = config.preintegration.noise.accel_noise_density / std::sqrt(dt);
   const int samples = static_cast<int>(sc.duration_s * sc.imu_rate);
   const int per_epoch = static_cast<int>(sc.imu_rate / sc.gnss_rate);
-  std::vector<GnssFix> waiting;
+  std::vector<std::pair<std::int64_t, GnssFix>> waiting;  // delivery time, epoch
+  int epoch_index = 0;
   LcRun run;
   for (int k = 0; k <= samples; ++k) {
     const double t = k * dt;
@@ -78,10 +84,10 @@ LcRun run_scenario(const Scenario& sc, LcConfig config = {}) {
     }
     EXPECT_TRUE(lc.add_imu(s).ok());
     // Epochs whose delivery time has come.
-    while (!waiting.empty() &&
-           waiting.front().t.ns() + static_cast<std::int64_t>(sc.gnss_delay_s * 1e9) <= s.t.ns()) {
-      const Status st = lc.add_gnss(waiting.front());
-      EXPECT_TRUE(st.ok()) << st.error().message();
+    while (!waiting.empty() && waiting.front().first <= s.t.ns()) {
+      const Status st = lc.add_gnss(waiting.front().second);
+      // Out of order, the epoch just before the heading is set is refused.
+      EXPECT_TRUE(st.ok() || sc.gnss_delay_even_s >= 0.0) << st.error().message();
       waiting.erase(waiting.begin());
     }
     if (k % per_epoch == 0) {
@@ -101,8 +107,15 @@ LcRun run_scenario(const Scenario& sc, LcConfig config = {}) {
             fix.velocity_ecef_m_s(i) += 0.02 * n01(rng);
           }
         }
-        if (sc.gnss_delay_s > 0.0) {
-          waiting.push_back(fix);
+        double delay = sc.gnss_delay_s;
+        if (sc.gnss_delay_even_s >= 0.0)
+          delay = epoch_index % 2 == 0 ? sc.gnss_delay_even_s : sc.gnss_delay_odd_s;
+        ++epoch_index;
+        if (delay > 0.0) {
+          const std::int64_t at = fix.t.ns() + static_cast<std::int64_t>(delay * 1e9);
+          auto pos = std::find_if(waiting.begin(), waiting.end(),
+                                  [&](const auto& w) { return w.first > at; });
+          waiting.insert(pos, {at, fix});
         } else {
           const Status st = lc.add_gnss(fix);
           EXPECT_TRUE(st.ok()) << st.error().message();
@@ -110,7 +123,7 @@ LcRun run_scenario(const Scenario& sc, LcConfig config = {}) {
       }
       // The state at this epoch's time, once the estimator can give it.
       LcOutput o;
-      if (sc.gnss_delay_s == 0.0 && lc.state_at(s.t, &o)) {
+      if (sc.gnss_delay_s == 0.0 && sc.gnss_delay_even_s < 0.0 && lc.state_at(s.t, &o)) {
         run.outputs.push_back(o);
         run.truths.push_back(truth);
       }
@@ -118,7 +131,7 @@ LcRun run_scenario(const Scenario& sc, LcConfig config = {}) {
       run.times.push_back(t);
     }
   }
-  for (const GnssFix& f : waiting) {
+  for (const auto& [at, f] : waiting) {
     const Status st = lc.add_gnss(f);
     EXPECT_TRUE(st.ok()) << st.error().message();
   }
@@ -242,6 +255,32 @@ TEST(LooseCoupling, GivenGnssEpochsDeliveredLateThenTheEstimateEqualsTheTimelyOn
   // The same problem solved: equal to the solver's tolerances.
   EXPECT_LT((r1.final_position - r2.final_position).norm(), 1e-4);
   EXPECT_LT((r1.final_bias.gyro_rad_s - r2.final_bias.gyro_rad_s).norm(), 1e-6);
+}
+
+TEST(LooseCoupling, GivenGnssEpochsOutOfOrderThenTheyAreInsertedAndTheEstimateMatchesInOrder) {
+  Scenario in_order;
+  in_order.duration_s = 60.0;
+  Scenario shuffled = in_order;
+  // Epoch k 300 ms late, epoch k+1 45 ms late: k+1 arrives first, and k
+  // lands inside the window.
+  shuffled.gnss_delay_even_s = 0.300;
+  shuffled.gnss_delay_odd_s = 0.045;
+  LcConfig config;
+  config.max_solver_time_s = 60.0;
+  const LcRun r1 = run_scenario(in_order, config);
+  const LcRun r2 = run_scenario(shuffled, config);
+  // One epoch is refused: the one before the epoch that set the heading (it
+  // arrives after it, older than the whole window; in order, the heading is
+  // set one epoch earlier instead). Half the rest (71) land inside the
+  // window and are inserted.
+  EXPECT_EQ(r2.counters.gnss_too_old, 1u);
+  EXPECT_EQ(r1.counters.gnss_used, r2.counters.gnss_used);
+  EXPECT_GT(r2.counters.gnss_inserted, 60u);
+  // The same measurements solved in another sequence: 1.6e-5 m and 6e-7
+  // rad/s apart at the end (measured).
+  EXPECT_LT((r1.final_position - r2.final_position).norm(), 1e-3)
+      << (r1.final_position - r2.final_position).norm();
+  EXPECT_LT((r1.final_bias.gyro_rad_s - r2.final_bias.gyro_rad_s).norm(), 1e-5);
 }
 
 TEST(LooseCoupling, GivenBadInputThenItIsRefusedCountedAndNamed) {

@@ -38,11 +38,14 @@
 // lands after the newest state. A GNSS epoch at the time of such a state joins it. When the
 // window is full the oldest state is marginalised into the prior.
 //
-// A GNSS epoch may arrive late: any time after the IMU has passed it, as
-// long as it is newer than the newest state. The pre-integration since the
-// newest state keeps its steps; they are split at the epoch's time (the step
-// straddling it is cut in two) and the rest integrated again from the new
-// state. An epoch at or before the newest state is refused (counted).
+// A GNSS epoch may arrive late and out of order. Newer than the newest
+// state: the pre-integration since the newest state keeps its steps; they are
+// split at the epoch's time (the step straddling it is cut in two) and the
+// rest integrated again from the new state. Inside the window: each state
+// keeps the steps of the IMU factor into it, so the epoch either joins a
+// state of its time that has no GNSS yet, or a state is inserted for it
+// (graph insert_state) and the factor it falls in is replaced by the two
+// halves. Older than the window, or a repeat: refused (counted).
 //
 // Outliers (optional, off by default): after a solve, a GNSS position whose
 // whitened residual norm exceeds position_outlier_chi is taken out and the
@@ -149,7 +152,9 @@ struct LcCounters {
   std::uint64_t gnss_epochs = 0;
   std::uint64_t gnss_used = 0;
   std::uint64_t gnss_before_heading = 0;  // used for alignment only
-  std::uint64_t gnss_too_old = 0;         // at or before the newest state: refused
+  std::uint64_t gnss_too_old = 0;         // older than the window, or repeated: refused
+  std::uint64_t gnss_joined = 0;          // at the time of a state without GNSS: joined it
+  std::uint64_t gnss_inserted = 0;        // inside the window: a state inserted for it
   std::uint64_t gnss_ahead_of_imu = 0;    // queued (kept until the IMU passes it)
   std::uint64_t position_outliers = 0;
   std::uint64_t velocity_outliers = 0;
