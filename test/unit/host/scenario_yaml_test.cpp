@@ -58,5 +58,17 @@ TEST(ScenarioYaml, GivenBadScenariosThenErrorsNameTheLineAndTheReason) {
   EXPECT_EQ(error_of("seed: [1\n").substr(0, 17), "s.yaml:2: not YAM");
 }
 
+// Found by scenario_yaml_fuzz: a path with a line break was written raw
+// inside a double-quoted scalar, and YAML folds that break into a space.
+TEST(ScenarioYaml, GivenAPathWithControlCharactersQuotesAndBackslashesThenItRoundTrips) {
+  ScenarioConfig c = default_scenario();
+  c.nav_file = "dir with \"quotes\"\\and\tcontrols\n";
+  const std::string once = format_scenario_yaml(c);
+  auto back = parse_scenario_yaml(once, "written");
+  ASSERT_TRUE(back.ok()) << back.error().message();
+  EXPECT_EQ(back->nav_file, c.nav_file);
+  EXPECT_EQ(format_scenario_yaml(*back), once);
+}
+
 }  // namespace
 }  // namespace gici::scenario

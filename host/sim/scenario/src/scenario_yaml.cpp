@@ -165,6 +165,25 @@ struct Reader {
   }
 };
 
+// A YAML double-quoted scalar: backslash, quote and control characters
+// escaped (a raw line break would be folded into a space on reading).
+std::string quoted(std::string_view text) {
+  std::string out = "\"";
+  for (const char ch : text) {
+    const auto u = static_cast<unsigned char>(ch);
+    if (ch == '\\' || ch == '"') {
+      out += '\\';
+      out += ch;
+    } else if (u < 0x20 || u == 0x7f) {
+      out += fmt::format("\\x{:02x}", u);
+    } else {
+      out += ch;
+    }
+  }
+  out += '"';
+  return out;
+}
+
 }  // namespace
 
 std::string format_scenario_yaml(const ScenarioConfig& c, const ImuDraws* draws) {
@@ -176,7 +195,7 @@ std::string format_scenario_yaml(const ScenarioConfig& c, const ImuDraws* draws)
   line("# gici-sim scenario: every parameter of the run (loading this file repeats it).");
   line("# Units in the key names; angles in degrees; times GPST; body frame FRD.");
   line(fmt::format("seed: {}", c.seed));
-  line(fmt::format("nav_file: \"{}\"", c.nav_file));
+  line(fmt::format("nav_file: {}", quoted(c.nav_file)));
   line(fmt::format("start: \"{}\"", time_text(c.start)));
   const TrajectoryConfig& t = c.trajectory;
   line("trajectory:");
@@ -209,7 +228,7 @@ std::string format_scenario_yaml(const ScenarioConfig& c, const ImuDraws* draws)
   const GnssErrorConfig& g = c.gnss;
   line("gnss:");
   line(fmt::format("  interval_s: {}", c.gnss_interval_s));
-  line(fmt::format("  systems: \"{}\"", c.systems));
+  line(fmt::format("  systems: {}", quoted(c.systems)));
   line(fmt::format("  troposphere: {}", g.troposphere));
   line(fmt::format("  ionosphere: {}", g.ionosphere));
   line(fmt::format("  noise: {}", g.noise));
@@ -230,7 +249,7 @@ std::string format_scenario_yaml(const ScenarioConfig& c, const ImuDraws* draws)
   line(fmt::format("base_offset_enu_m: {}", vec3(c.base_offset_enu_m)));
   const SceneProfile& s = c.scene;
   line("scene:");
-  line(fmt::format("  profile: \"{}\"", s.name));
+  line(fmt::format("  profile: {}", quoted(s.name)));
   line(fmt::format("  building_height_m: {}", s.building_height_m));
   line(fmt::format("  street_width_m: {}", s.street_width_m));
   line(fmt::format("  block_length_m: {}", s.block_length_m));
