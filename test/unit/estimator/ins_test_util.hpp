@@ -21,6 +21,28 @@ struct Truth {
   Eigen::Vector3d accel, gyro;  // exact IMU readings (body)
 };
 
+// The exact IMU readings of a motion: position, velocity and acceleration
+// in ECEF at t, and the attitude as a function of time (its rate from
+// five-point central differences, error ~h^4).
+template <typename Rotation>
+Truth exact_readings(double t, const Eigen::Vector3d& p, const Eigen::Vector3d& v,
+                     const Eigen::Vector3d& a, const Rotation& rotation) {
+  constexpr double h = 1e-3;
+  Truth s;
+  s.p = p;
+  s.v = v;
+  s.r = rotation(t);
+  const Eigen::Matrix3d r_dot =
+      (rotation(t - 2 * h) - 8 * rotation(t - h) + 8 * rotation(t + h) - rotation(t + 2 * h)) /
+      (12 * h);
+  const Eigen::Matrix3d w_eb = s.r.transpose() * r_dot;  // skew of the rate against ECEF
+  const Eigen::Vector3d w_ie = earth_rotation_ecef();
+  s.gyro = Eigen::Vector3d(w_eb(2, 1), w_eb(0, 2), w_eb(1, 0)) + s.r.transpose() * w_ie;
+  // v_dot = R f - 2 w x v + g  =>  f = R^T (a + 2 w x v - g).
+  s.accel = s.r.transpose() * (a + 2.0 * w_ie.cross(s.v) - gravity_ecef(s.p));
+  return s;
+}
+
 class Trajectory {
  public:
   // moving = false: the IMU stands still, body axes = local ENU.
@@ -61,21 +83,8 @@ class Trajectory {
   // Position derivatives analytic; the attitude rate from five-point central
   // differences of the analytic rotation (error ~h^4).
   Truth at(double t) const {
-    constexpr double h = 1e-3;
-    Truth s;
-    s.p = p0_ + c_en_ * enu(t, 0);
-    s.v = c_en_ * enu(t, 1);
-    const Eigen::Vector3d a = c_en_ * enu(t, 2);
-    s.r = rotation(t);
-    const Eigen::Matrix3d r_dot =
-        (rotation(t - 2 * h) - 8 * rotation(t - h) + 8 * rotation(t + h) - rotation(t + 2 * h)) /
-        (12 * h);
-    const Eigen::Matrix3d w_eb = s.r.transpose() * r_dot;  // skew of the rate against ECEF
-    const Eigen::Vector3d w_ie = earth_rotation_ecef();
-    s.gyro = Eigen::Vector3d(w_eb(2, 1), w_eb(0, 2), w_eb(1, 0)) + s.r.transpose() * w_ie;
-    // v_dot = R f - 2 w x v + g  =>  f = R^T (a + 2 w x v - g).
-    s.accel = s.r.transpose() * (a + 2.0 * w_ie.cross(s.v) - gravity_ecef(s.p));
-    return s;
+    return exact_readings(t, p0_ + c_en_ * enu(t, 0), c_en_ * enu(t, 1), c_en_ * enu(t, 2),
+                          [this](double x) { return rotation(x); });
   }
 
  private:
@@ -135,21 +144,10 @@ class CarTrajectory {
     return c_en_ * r_nb;
   }
   Truth at(double t) const {
-    constexpr double h = 1e-3;
     const Eigen::Vector3d u = path_parameter(t);
-    Truth s;
-    s.p = p0_ + c_en_ * path(u(0), 0);
-    s.v = c_en_ * path(u(0), 1) * u(1);
-    const Eigen::Vector3d a = c_en_ * (path(u(0), 2) * u(1) * u(1) + path(u(0), 1) * u(2));
-    s.r = rotation(t);
-    const Eigen::Matrix3d r_dot =
-        (rotation(t - 2 * h) - 8 * rotation(t - h) + 8 * rotation(t + h) - rotation(t + 2 * h)) /
-        (12 * h);
-    const Eigen::Matrix3d w_eb = s.r.transpose() * r_dot;
-    const Eigen::Vector3d w_ie = earth_rotation_ecef();
-    s.gyro = Eigen::Vector3d(w_eb(2, 1), w_eb(0, 2), w_eb(1, 0)) + s.r.transpose() * w_ie;
-    s.accel = s.r.transpose() * (a + 2.0 * w_ie.cross(s.v) - gravity_ecef(s.p));
-    return s;
+    return exact_readings(t, p0_ + c_en_ * path(u(0), 0), c_en_ * path(u(0), 1) * u(1),
+                          c_en_ * (path(u(0), 2) * u(1) * u(1) + path(u(0), 1) * u(2)),
+                          [this](double x) { return rotation(x); });
   }
   [[nodiscard]] const Geodetic& origin() const noexcept { return origin_; }
 
