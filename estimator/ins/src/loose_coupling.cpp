@@ -964,4 +964,33 @@ const graph::Graph& LcEstimator::graph() const noexcept {
   return *impl_->graph;
 }
 
+bool LcEstimator::snapshot(LcSnapshot* out) const noexcept {
+  const Impl& m = *impl_;
+  if (m.stage != Impl::Stage::kGraph)
+    return false;
+  NavState s;
+  ImuBias b;
+  m.read_state(m.newest, &s, &b);
+  const ImuBias& ib = m.pending.linearisation_bias();
+  out->t_ns = m.graph->state_time(m.newest).value().ns();
+  out->newest_gnss_t_ns = m.newest_gnss_t.ns();
+  out->status = m.gnss_states >= static_cast<std::uint64_t>(m.config.window_size)
+                    ? LcStatus::kNavigating
+                    : LcStatus::kConverging;
+  out->gnss_timeout_s = m.config.gnss_timeout_s;
+  for (int i = 0; i < 3; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    out->p_m[k] = s.p_m(i);
+    out->v_m_s[k] = s.v_m_s(i);
+    out->gyro_bias_rad_s[k] = b.gyro_rad_s(i);
+    out->accel_bias_m_s2[k] = b.accel_m_s2(i);
+    out->interval_gyro_bias_rad_s[k] = ib.gyro_rad_s(i);
+    out->interval_accel_bias_m_s2[k] = ib.accel_m_s2(i);
+    out->lever_arm_body_m[k] = m.config.lever_arm_body_m(i);
+    for (int j = 0; j < 3; ++j)
+      out->r_eb[k * 3 + static_cast<std::size_t>(j)] = s.r_eb(i, j);
+  }
+  return true;
+}
+
 }  // namespace gici::ins

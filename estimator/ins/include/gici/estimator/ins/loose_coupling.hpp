@@ -57,6 +57,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <memory>
 
@@ -145,6 +146,25 @@ struct LcOutput {
   double since_gnss_s = 0.0;  // from the newest GNSS-constrained state to t
 };
 
+// The newest graph state as the estimator hands it to the IMU-rate export
+// (propagator.hpp), in plain numbers so that it is trivially copyable
+// (LatestValue). Propagating it with the IMU samples after t_ns at `bias`,
+// the steps integrated at `interval_bias`, gives what state_at() gives.
+struct LcSnapshot {
+  std::int64_t t_ns = 0;                  // board time of the newest state
+  std::int64_t newest_gnss_t_ns = 0;      // newest GNSS-constrained state
+  LcStatus status = LcStatus::kAligning;  // without the dead-reckoning timeout
+  double gnss_timeout_s = 0.0;            // past this since newest_gnss_t_ns: dead reckoning
+  std::array<double, 3> p_m{};            // IMU position, ECEF
+  std::array<double, 3> v_m_s{};          // IMU velocity, ECEF
+  std::array<double, 9> r_eb{};           // body -> ECEF, row-major
+  std::array<double, 3> gyro_bias_rad_s{};
+  std::array<double, 3> accel_bias_m_s2{};
+  std::array<double, 3> interval_gyro_bias_rad_s{};  // linearisation of the steps after t_ns
+  std::array<double, 3> interval_accel_bias_m_s2{};
+  std::array<double, 3> lever_arm_body_m{};  // IMU -> antenna
+};
+
 struct LcCounters {
   std::uint64_t imu_samples = 0;
   std::uint64_t imu_refused = 0;  // out of order, duplicate, non-finite, gap too long
@@ -188,6 +208,9 @@ class LcEstimator {
   bool state_at(BoardTime t, LcOutput* out) const noexcept;
   // At the newest IMU sample.
   bool latest(LcOutput* out) const noexcept;
+  // The newest graph state for the export (LcSnapshot); false before the
+  // heading is set.
+  bool snapshot(LcSnapshot* out) const noexcept;
 
   [[nodiscard]] const LcCounters& counters() const noexcept;
   [[nodiscard]] const graph::Graph& graph() const noexcept;
