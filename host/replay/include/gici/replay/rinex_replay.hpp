@@ -1,0 +1,82 @@
+// Replay of RINEX 3 observations and broadcast navigation as the Tersus
+// receiver's OEM4 byte stream (hardware-in-loop replay of raw GNSS data).
+//
+// Each observation epoch becomes one burst on the receiver UART, scheduled at
+//   t_ns = start_ns + latency_ns + (epoch time - origin)
+// holding, in this order: the IONUTC log (first burst only, when the files
+// carry GPS Klobuchar coefficients), one ephemeris log for every broadcast
+// ephemeris that has become due since the previous epoch, and the epoch's
+// RANGE log (43). An ephemeris is due at epoch t once its reference time toe
+// is no later than t + lookahead_s[system] (the RINEX file holds what a
+// receiver would decode only later; this is the look-ahead a post-processor
+// gives itself, so the firmware sees the same ephemerides gici-pos does).
+// Logs: GPSEPHEM (GPS), GALEPHEMERIS (Galileo I/NAV and F/NAV), BDSEPHEMERIS
+// (BeiDou), GLOEPHEMERIS (GLONASS); QZSS, SBAS and NavIC have no log the
+// encoders write and are counted in ephemerides_not_encoded. Header times:
+// the epoch time (FINESTEERING).
+//
+// RANGE carries pseudorange and carrier phase as doubles (exact), Doppler,
+// C/N0 and lock time as floats, so a decoded epoch equals the RINEX epoch
+// exactly in code and phase and to float precision (24 bits) in Doppler and
+// C/N0. Signals without a NovAtel signal type are left out (counted).
+// RINEX has no lock time: 0 is sent (as a receiver that just locked).
+//
+// Planning reads the files and builds the whole byte stream in memory (the
+// ReplayPlan of receiver_replay.hpp): it allocates; replay itself does not.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "gici/core/gnss_nav.hpp"
+#include "gici/core/ids.hpp"
+#include "gici/core/result.hpp"
+#include "gici/core/time.hpp"
+#include "gici/replay/receiver_replay.hpp"
+
+namespace gici::replay {
+
+struct RinexReplayOptions {
+  std::int64_t start_ns = 1'000'000'000;
+  std::int64_t latency_ns = 20'000'000;
+  // GPS time mapped to start_ns; nullopt: the first epoch of the file.
+  std::optional<GpsTime> origin;
+  // Ephemeris look-ahead by GnssSystem (s); the defaults are the broadcast
+  // validity windows the estimator selects with (estimator/gnss
+  // ephemeris_validity_s; the firmware passes those).
+  std::array<double, kNumSystems> lookahead_s{7200.0, 1800.0, 14400.0, 7200.0,
+                                              7200.0, 360.0,  7200.0};
+  std::size_t max_epochs = 0;  // 0: all
+};
+
+struct RinexReplayStats {
+  std::uint64_t epochs = 0;
+  std::uint64_t signals = 0;           // RANGE records sent
+  std::uint64_t signals_left_out = 0;  // signals without a NovAtel signal type
+  std::uint64_t epochs_left_out = 0;   // epochs with no signal left (no RANGE log)
+  std::uint64_t ephemerides = 0;       // ephemeris logs sent
+  std::uint64_t ephemerides_not_encoded = 0;
+  std::uint64_t ephemerides_after_end = 0;  // never due before the last epoch
+  bool ionutc = false;
+  GpsTime first_epoch;
+  GpsTime last_epoch;
+};
+
+// `obs_path`: RINEX 2/3 or CRINEX, gzip or not; `nav_paths`: RINEX navigation
+// files. Errors name the file and the reason (unreadable file, a bad record,
+// epochs going backwards, a value the RANGE log cannot hold).
+Result<ReplayPlan> plan_rinex_replay(const std::string& obs_path,
+                                     const std::vector<std::string>& nav_paths,
+                                     const RinexReplayOptions& options,
+                                     RinexReplayStats* stats = nullptr);
+
+// IONUTC (8) frame of GPS Klobuchar coefficients and the GPS-UTC parameters
+// (zeros where the files lack them). Returns the frame length.
+Result<std::size_t> encode_ionutc(const IonoUtcParams& params, GpsTime time,
+                                  std::span<std::uint8_t> out) noexcept;
+
+}  // namespace gici::replay

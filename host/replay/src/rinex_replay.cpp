@@ -1,0 +1,222 @@
+#include "gici/replay/rinex_replay.hpp"
+
+#include <algorithm>
+#include <array>
+#include <memory>
+#include <span>
+#include <utility>
+
+#include "gici/drivers/tersus/oem4_bytes.hpp"
+#include "gici/drivers/tersus/oem4_encode.hpp"
+#include "gici/drivers/tersus/oem4_header.hpp"
+#include "gici/drivers/tersus/oem4_logs.hpp"
+#include "gici/drivers/tersus/oem4_message_ids.hpp"
+#include "gici/rinex/nav_reader.hpp"
+#include "gici/rinex/obs_reader.hpp"
+
+namespace gici::replay {
+namespace {
+
+namespace tersus = drivers::tersus;
+
+// Largest ephemeris frame the encoders write (GPSEPHEM 28 + 224 + 4 bytes).
+constexpr std::size_t kEphemerisFrameBytes = 512;
+
+std::int64_t gps_ms(GpsTime t) {
+  return t.ns() / 1'000'000;
+}
+
+Result<std::size_t> encode_ephemeris(const KeplerEphemeris& eph, GpsTime time,
+                                     const tersus::Oem4FrameOptions& options,
+                                     std::span<std::uint8_t> out, bool& encodable) {
+  encodable = true;
+  switch (eph.sat.system) {
+    case GnssSystem::kGps:
+      return tersus::encode_gpsephem(eph, time, options, out);
+    case GnssSystem::kGalileo:
+      return tersus::encode_galephemeris(eph, time, options, out);
+    case GnssSystem::kBeidou:
+      return tersus::encode_bdsephemeris(eph, time, options, out);
+    default:
+      encodable = false;
+      return std::size_t{0};
+  }
+}
+
+}  // namespace
+
+Result<std::size_t> encode_ionutc(const IonoUtcParams& params, GpsTime time,
+                                  std::span<std::uint8_t> out) noexcept {
+  using tersus::detail::store;
+  if (out.size() < tersus::kOem4HeaderBytes + tersus::kIonUtcBytes + tersus::kOem4CrcBytes) {
+    return make_error(Errc::kOverflow, "IONUTC: output buffer of {} bytes too small", out.size());
+  }
+  auto body = out.subspan(tersus::kOem4HeaderBytes, tersus::kIonUtcBytes);
+  std::fill(body.begin(), body.end(), std::uint8_t{0});
+  const KlobucharParams k = params.gps_klobuchar.value_or(KlobucharParams{});
+  for (std::size_t i = 0; i < 4; ++i) {
+    store<double>(body, 8 * i, k.alpha[i]);
+    store<double>(body, 32 + 8 * i, k.beta[i]);
+  }
+  const TimeOffsetParams utc = params.gps_utc.value_or(TimeOffsetParams{});
+  const GpsTime ref = params.gps_utc ? utc.reference : time;
+  store<std::uint32_t>(body, 64, static_cast<std::uint32_t>(std::max(ref.week(), 0)));
+  store<std::uint32_t>(body, 68, static_cast<std::uint32_t>(ref.tow_ns() / 1'000'000'000));
+  store<double>(body, 72, utc.a0_s);
+  store<double>(body, 80, utc.a1_s_s);
+  const LeapSecondParams leap = params.leap_seconds.value_or(LeapSecondParams{});
+  store<std::uint32_t>(body, 88, static_cast<std::uint32_t>(leap.wn_lsf));
+  store<std::uint32_t>(body, 92, static_cast<std::uint32_t>(leap.dn));
+  store<std::int32_t>(body, 96, leap.delta_t_ls);
+  store<std::int32_t>(body, 100, leap.delta_t_lsf);
+  store<std::uint32_t>(body, 104, 0);
+  return tersus::finish_oem4_frame(static_cast<std::uint16_t>(tersus::Oem4MessageId::kIonUtc), time,
+                                   tersus::Oem4FrameOptions{}, tersus::kIonUtcBytes, out);
+}
+
+Result<ReplayPlan> plan_rinex_replay(const std::string& obs_path,
+                                     const std::vector<std::string>& nav_paths,
+                                     const RinexReplayOptions& options, RinexReplayStats* stats) {
+  RinexReplayStats local;
+  RinexReplayStats& st = stats != nullptr ? *stats : local;
+  st = RinexReplayStats{};
+
+  // Navigation: every ephemeris of every file, in the order they become due.
+  struct Due {
+    GpsTime due;
+    bool glonass = false;
+    std::size_t index = 0;
+  };
+  NavData nav;
+  IonoUtcParams iono;
+  for (const std::string& path : nav_paths) {
+    auto file = rinex::read_nav_file(path);
+    if (!file.ok())
+      return file.error().with_context("replay navigation");
+    nav.kepler.insert(nav.kepler.end(), file->data.kepler.begin(), file->data.kepler.end());
+    nav.glonass.insert(nav.glonass.end(), file->data.glonass.begin(), file->data.glonass.end());
+    const IonoUtcParams& p = file->data.iono_utc;
+    if (p.gps_klobuchar)
+      iono.gps_klobuchar = p.gps_klobuchar;
+    if (p.gps_utc)
+      iono.gps_utc = p.gps_utc;
+    if (p.leap_seconds)
+      iono.leap_seconds = p.leap_seconds;
+  }
+  std::vector<Due> due;
+  due.reserve(nav.kepler.size() + nav.glonass.size());
+  const auto lookahead = [&](GnssSystem s) {
+    return Duration::from_seconds(options.lookahead_s[static_cast<std::size_t>(s)]);
+  };
+  for (std::size_t i = 0; i < nav.kepler.size(); ++i)
+    due.push_back({nav.kepler[i].toe - lookahead(nav.kepler[i].sat.system), false, i});
+  for (std::size_t i = 0; i < nav.glonass.size(); ++i)
+    due.push_back({nav.glonass[i].toe - lookahead(GnssSystem::kGlonass), true, i});
+  // Stable: records of one due time keep their file order (as gici-pos adds them).
+  std::stable_sort(due.begin(), due.end(),
+                   [](const Due& a, const Due& b) { return a.due < b.due; });
+
+  auto reader = rinex::ObsReader::open(obs_path);
+  if (!reader.ok())
+    return reader.error().with_context("replay observations");
+
+  ReplayPlan plan;
+  plan.source = obs_path;
+  auto epoch = std::make_unique<ObsEpoch>();
+  std::vector<std::uint8_t> frame;
+  std::array<std::uint8_t, kEphemerisFrameBytes> eph_frame{};
+  std::size_t next_due = 0;
+  std::optional<GpsTime> origin = options.origin;
+  std::optional<GpsTime> previous;
+  tersus::Oem4FrameOptions frame_options;
+  for (;;) {
+    if (options.max_epochs != 0 && st.epochs >= options.max_epochs)
+      break;
+    auto more = (*reader)->read_epoch(*epoch);
+    if (!more.ok())
+      return more.error().with_context("replay observations");
+    if (!*more)
+      break;
+    if (previous && epoch->time <= *previous) {
+      return make_error(Errc::kInvalidArgument,
+                        "{}: epoch {:.3f} s GPST does not follow the previous one ({:.3f} s)",
+                        obs_path, static_cast<double>(epoch->time.ns()) * 1e-9,
+                        static_cast<double>(previous->ns()) * 1e-9);
+    }
+    previous = epoch->time;
+    if (!origin)
+      origin = epoch->time;
+    if (st.epochs == 0)
+      st.first_epoch = epoch->time;
+    st.last_epoch = epoch->time;
+    ++st.epochs;
+
+    const std::size_t burst_offset = plan.bytes.size();
+    const auto append = [&](std::span<const std::uint8_t> bytes) {
+      plan.bytes.insert(plan.bytes.end(), bytes.begin(), bytes.end());
+      ++plan.frames;
+      ++frame_options.sequence;
+    };
+    if (plan.bursts.empty() && iono.gps_klobuchar) {
+      auto n = encode_ionutc(iono, epoch->time, eph_frame);
+      if (!n.ok())
+        return n.error().with_context("replay IONUTC");
+      append(std::span<const std::uint8_t>(eph_frame.data(), *n));
+      st.ionutc = true;
+    }
+    for (; next_due < due.size() && due[next_due].due <= epoch->time; ++next_due) {
+      const Due& d = due[next_due];
+      bool encodable = true;
+      Result<std::size_t> n = std::size_t{0};
+      if (d.glonass) {
+        n = tersus::encode_gloephemeris(nav.glonass[d.index], epoch->time, frame_options,
+                                        eph_frame);
+      } else {
+        n = encode_ephemeris(nav.kepler[d.index], epoch->time, frame_options, eph_frame, encodable);
+      }
+      if (!encodable) {
+        ++st.ephemerides_not_encoded;
+        continue;
+      }
+      if (!n.ok()) {
+        // A value the log cannot hold (e.g. a field out of its range): counted.
+        ++st.ephemerides_not_encoded;
+        continue;
+      }
+      append(std::span<const std::uint8_t>(eph_frame.data(), *n));
+      ++st.ephemerides;
+    }
+    // Signals the RANGE log cannot name are left out (the encoder skips them).
+    std::uint64_t signals = 0;
+    for (std::size_t s = 0; s < epoch->num_sats; ++s)
+      signals += epoch->sats[s].num_signals;
+    frame.resize(tersus::range_frame_bytes(*epoch));
+    auto n = tersus::encode_range(*epoch, frame_options, frame);
+    if (n.ok()) {
+      append(std::span<const std::uint8_t>(frame.data(), *n));
+      const std::uint64_t records = tersus::detail::load<std::uint32_t>(
+          std::span<const std::uint8_t>(frame.data(), *n), tersus::kOem4HeaderBytes);
+      st.signals += records;
+      st.signals_left_out += signals - std::min(signals, records);
+    } else if (n.error().code() == Errc::kOutOfRange && signals > 0) {
+      ++st.epochs_left_out;
+      st.signals_left_out += signals;
+    } else if (signals > 0) {
+      return n.error().with_context(fmt::format("{}: epoch {:.3f} s GPST", obs_path,
+                                                static_cast<double>(epoch->time.ns()) * 1e-9));
+    }
+    if (plan.bytes.size() == burst_offset)
+      continue;
+    const std::int64_t t_ns = options.start_ns + options.latency_ns + (epoch->time - *origin).ns();
+    plan.bursts.push_back({t_ns, burst_offset, plan.bytes.size() - burst_offset});
+    if (plan.first_gps_ms < 0)
+      plan.first_gps_ms = gps_ms(epoch->time);
+    plan.last_gps_ms = gps_ms(epoch->time);
+  }
+  st.ephemerides_after_end = due.size() - next_due;
+  if (st.epochs == 0)
+    return make_error(Errc::kInvalidArgument, "{}: no observation epochs", obs_path);
+  return plan;
+}
+
+}  // namespace gici::replay

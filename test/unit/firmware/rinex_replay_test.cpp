@@ -1,0 +1,134 @@
+// RINEX -> OEM4 bytes -> framer + decoder round trip of the hardware-in-loop
+// GNSS replay, on the real rtk-kamakura files.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "gici/drivers/tersus/oem4_decoder.hpp"
+#include "gici/drivers/tersus/oem4_framer.hpp"
+#include "gici/drivers/tersus/oem4_logs.hpp"
+#include "gici/replay/rinex_replay.hpp"
+#include "gici/rinex/obs_reader.hpp"
+
+namespace gici::replay {
+namespace {
+
+const std::string kDir = std::string(GICI_SHARED_DATA_DIR) + "/rtk-kamakura";
+
+#define REQUIRE_KAMAKURA()                                               \
+  if (!std::filesystem::exists(kDir + "/SEPT265G.21O")) {                \
+    GTEST_SKIP() << "real data folder absent: " << kDir << " not found"; \
+  }
+
+struct Collector final : drivers::tersus::Oem4LogHandler {
+  void on_observations(const ObsEpoch& epoch, const drivers::tersus::Oem4Frame&) override {
+    epochs.push_back(std::make_unique<ObsEpoch>(epoch));
+  }
+  void on_kepler_ephemeris(const KeplerEphemeris& eph, const drivers::tersus::Oem4Frame&) override {
+    kepler.push_back(eph);
+  }
+  void on_iono_utc(const IonoUtcParams& p, const drivers::tersus::Oem4Frame&) override { iono = p; }
+  std::vector<std::unique_ptr<ObsEpoch>> epochs;
+  std::vector<KeplerEphemeris> kepler;
+  IonoUtcParams iono;
+};
+
+TEST(RinexReplay, GivenTheKamakuraRoverWhenEncodedAndDecodedThenEveryEpochComesBackExactly) {
+  REQUIRE_KAMAKURA();
+  RinexReplayStats stats;
+  auto plan = plan_rinex_replay(kDir + "/SEPT265G.21O", {kDir + "/SEPT2650.21P"},
+                                RinexReplayOptions{}, &stats);
+  ASSERT_TRUE(plan.ok()) << plan.error().message();
+  EXPECT_EQ(stats.epochs, 360u);
+  EXPECT_EQ(plan->bursts.size(), 360u);
+  EXPECT_TRUE(stats.ionutc);
+  EXPECT_GT(stats.ephemerides, 20u);
+  // One burst per second of GPS time, 20 ms after the epoch.
+  EXPECT_EQ(plan->bursts[0].t_ns, 1'020'000'000);
+  EXPECT_EQ(plan->bursts[359].t_ns, 1'020'000'000 + 359'000'000'000);
+
+  Collector got;
+  drivers::tersus::Oem4Decoder decoder(got);
+  drivers::tersus::Oem4Framer framer;
+  framer.feed(plan->bytes, decoder);
+  framer.finish(decoder);
+  EXPECT_EQ(framer.stats().frames, plan->frames);
+  EXPECT_EQ(framer.stats().dropped_bytes(), 0u);
+  ASSERT_EQ(got.epochs.size(), 360u);
+  EXPECT_EQ(got.kepler.size(), stats.ephemerides);
+  ASSERT_TRUE(got.iono.gps_klobuchar.has_value());
+
+  auto reader = rinex::ObsReader::open(kDir + "/SEPT265G.21O");
+  ASSERT_TRUE(reader.ok());
+  ObsEpoch want;
+  std::uint64_t compared = 0;
+  std::uint64_t missing = 0;
+  double worst_doppler_rel = 0.0;
+  for (std::size_t e = 0; e < got.epochs.size(); ++e) {
+    auto more = (*reader)->read_epoch(want);
+    ASSERT_TRUE(more.ok() && *more);
+    const ObsEpoch& have = *got.epochs[e];
+    ASSERT_EQ(have.time, want.time) << "epoch " << e;
+    for (const SatObs& ws : want.view()) {
+      const SatObs* hs = have.find(ws.sat);
+      for (const SignalObs& w : ws.view()) {
+        const SignalObs* h = hs != nullptr ? hs->find(w.code) : nullptr;
+        if (h == nullptr) {
+          ++missing;
+          continue;
+        }
+        ++compared;
+        if (w.has(SignalObs::kHasCode)) {
+          ASSERT_TRUE(h->has(SignalObs::kHasCode));
+          EXPECT_EQ(h->pseudorange_m, w.pseudorange_m);
+        }
+        if (w.has(SignalObs::kHasPhase)) {
+          ASSERT_TRUE(h->has(SignalObs::kHasPhase));
+          EXPECT_EQ(h->carrier_cycles, w.carrier_cycles);
+        }
+        if (w.has(SignalObs::kHasDoppler) && w.doppler_hz != 0.0) {
+          worst_doppler_rel = std::max(
+              worst_doppler_rel, std::abs(h->doppler_hz - w.doppler_hz) / std::abs(w.doppler_hz));
+        }
+        if (w.has(SignalObs::kHasCn0)) {
+          EXPECT_FLOAT_EQ(h->cn0_dbhz, w.cn0_dbhz);
+        }
+      }
+    }
+  }
+  EXPECT_GT(compared, 360u * 20u);
+  EXPECT_EQ(missing, stats.signals_left_out);
+  EXPECT_LE(worst_doppler_rel, 6e-8);  // float: 2^-24
+}
+
+TEST(RinexReplay, GivenAMissingObservationFileThenTheErrorNamesIt) {
+  auto plan = plan_rinex_replay("/nonexistent/rover.obs", {}, RinexReplayOptions{});
+  ASSERT_FALSE(plan.ok());
+  EXPECT_NE(plan.error().message().find("/nonexistent/rover.obs"), std::string_view::npos)
+      << plan.error().message();
+}
+
+TEST(RinexReplay, GivenIonUtcParametersWhenEncodedThenTheDecoderReadsThemBack) {
+  IonoUtcParams p;
+  KlobucharParams k;
+  k.alpha = {1.1e-8, 2.2e-8, -5.9e-8, -1.2e-7};
+  k.beta = {9.0e4, 1.3e5, -6.5e4, -3.9e5};
+  p.gps_klobuchar = k;
+  std::array<std::uint8_t, 256> frame{};
+  auto n = encode_ionutc(p, GpsTime::from_week_tow(2176, 300.0), frame);
+  ASSERT_TRUE(n.ok());
+  Collector got;
+  drivers::tersus::Oem4Decoder decoder(got);
+  drivers::tersus::Oem4Framer framer;
+  framer.feed(std::span<const std::uint8_t>(frame.data(), *n), decoder);
+  ASSERT_TRUE(got.iono.gps_klobuchar.has_value());
+  EXPECT_EQ(got.iono.gps_klobuchar->alpha, k.alpha);
+  EXPECT_EQ(got.iono.gps_klobuchar->beta, k.beta);
+}
+
+}  // namespace
+}  // namespace gici::replay
