@@ -321,6 +321,31 @@ void prepare(const SppConfig& cfg, const ObsEpoch& epoch, const SatelliteStateSo
   }
 }
 
+// Troposphere and ionosphere of measurement m at r (geo its geodetic
+// coordinates), and their model variance.
+void model_delays(const SppConfig& cfg, const GpsTime& t, const KlobucharParams* gps_iono,
+                  const KlobucharParams* bds_iono, const Meas& m, const Eigen::Vector3d& r,
+                  const Geodetic& geo, double* tropo, double* iono, double* model_var) noexcept {
+  const AzEl azel = azimuth_elevation(m.sat_pos, r, geo);
+  *tropo = tropo_delay_m(geo, azel.elevation_rad, t) - m.base_tropo_m;
+  // Differential: the two receivers' tropospheres largely cancel.
+  const double tropo_sigma =
+      (m.differential ? 0.3 : 1.0) * cfg.tropo_model_sigma_m / (std::sin(azel.elevation_rad) + 0.1);
+  *model_var += tropo_sigma * tropo_sigma;
+  if (m.iono_scale > 0.0) {
+    const KlobucharParams* params = m.beidou_iono && bds_iono != nullptr ? bds_iono : gps_iono;
+    if (params != nullptr) {
+      const double delay_s = (m.beidou_iono && bds_iono != nullptr)
+                                 ? beidou_klobuchar_delay_s(*params, t, geo, azel)
+                                 : klobuchar_delay_s(*params, t, geo, azel);
+      *iono = kSpeedOfLight_m_s * delay_s * m.iono_scale;
+      *model_var += (cfg.iono_model_fraction * *iono) * (cfg.iono_model_fraction * *iono);
+    } else {
+      *model_var += 5.0 * 5.0;
+    }
+  }
+}
+
 // Model, residuals, design matrix and weights at position r and clocks for
 // the measurements not excluded and (once the position is known and
 // apply_mask is set) above the elevation mask. Returns the number of rows.
@@ -368,26 +393,8 @@ int linearise(const SppConfig& cfg, const GpsTime& t, const KlobucharParams* gps
     double tropo = 0.0;
     double iono = 0.0;
     double model_var = 0.0;
-    if (position_known) {
-      const AzEl azel = azimuth_elevation(m.sat_pos, r, geo);
-      tropo = tropo_delay_m(geo, azel.elevation_rad, t) - m.base_tropo_m;
-      // Differential: the two receivers' tropospheres largely cancel.
-      const double tropo_sigma = (m.differential ? 0.3 : 1.0) * cfg.tropo_model_sigma_m /
-                                 (std::sin(azel.elevation_rad) + 0.1);
-      model_var += tropo_sigma * tropo_sigma;
-      if (m.iono_scale > 0.0) {
-        const KlobucharParams* params = m.beidou_iono && bds_iono != nullptr ? bds_iono : gps_iono;
-        if (params != nullptr) {
-          const double delay_s = (m.beidou_iono && bds_iono != nullptr)
-                                     ? beidou_klobuchar_delay_s(*params, t, geo, azel)
-                                     : klobuchar_delay_s(*params, t, geo, azel);
-          iono = kSpeedOfLight_m_s * delay_s * m.iono_scale;
-          model_var += (cfg.iono_model_fraction * iono) * (cfg.iono_model_fraction * iono);
-        } else {
-          model_var += 5.0 * 5.0;
-        }
-      }
-    }
+    if (position_known)
+      model_delays(cfg, t, gps_iono, bds_iono, m, r, geo, &tropo, &iono, &model_var);
     const double sin_el = std::max(std::sin(m.elevation), 0.05);
     const double noise = cfg.code_sigma_a_m * cfg.code_sigma_a_m +
                          cfg.code_sigma_b_m * cfg.code_sigma_b_m / (sin_el * sin_el);
@@ -648,6 +655,45 @@ SppSolution SppSolver::solve_impl(const ObsEpoch& epoch, const ObsEpoch* base,
     previous_position_ = r;
   }
   return sol;
+}
+
+void SppSolver::measurements(const ObsEpoch& epoch, const SatelliteStateSource& states,
+                             const IonoUtcParams& iono, const Eigen::Vector3d& position,
+                             CodeMeasurements* out) const noexcept {
+  static thread_local Work w;
+  SppSolution rejects;
+  prepare(config_, epoch, states, w, rejects, nullptr, nullptr);
+  out->time = epoch.time;
+  out->count = 0;
+  out->rejects = rejects.rejects;
+  const KlobucharParams* gps_iono = iono.gps_klobuchar ? &*iono.gps_klobuchar : nullptr;
+  const KlobucharParams* bds_iono = iono.beidou_klobuchar ? &*iono.beidou_klobuchar : nullptr;
+  const Geodetic geo = ecef_to_geodetic(position);
+  for (int i = 0; i < w.count; ++i) {
+    const Meas& m = w.meas[static_cast<std::size_t>(i)];
+    const AzEl azel = azimuth_elevation(m.sat_pos, position, geo);
+    if (azel.elevation_rad < config_.elevation_mask_rad) {
+      ++out->rejects[static_cast<std::size_t>(SppReject::kLowElevation)];
+      continue;
+    }
+    double tropo = 0.0, iono_m = 0.0, model_var = 0.0;
+    model_delays(config_, epoch.time, gps_iono, bds_iono, m, position, geo, &tropo, &iono_m,
+                 &model_var);
+    const double sin_el = std::max(std::sin(azel.elevation_rad), 0.05);
+    const double noise = config_.code_sigma_a_m * config_.code_sigma_a_m +
+                         config_.code_sigma_b_m * config_.code_sigma_b_m / (sin_el * sin_el);
+    CodeMeasurement& c = out->items[static_cast<std::size_t>(out->count++)];
+    c.sat = m.sat;
+    c.clock = m.clock;
+    c.sat_position_m = m.sat_pos;
+    c.sat_velocity_m_s = m.sat_vel;
+    c.pseudorange_m = m.code_m + m.sat_clock_m - tropo - iono_m;
+    c.variance_m2 = m.noise_factor * noise + model_var + m.eph_variance;
+    c.has_range_rate = m.has_doppler;
+    c.range_rate_m_s = m.range_rate_m_s + m.sat_drift_m_s;
+    c.elevation_rad = azel.elevation_rad;
+    c.cn0_dbhz = m.cn0;
+  }
 }
 
 }  // namespace gici::gnss

@@ -124,6 +124,37 @@ struct SppSolution {
   [[nodiscard]] bool ok() const noexcept { return status == SppStatus::kOk; }
 };
 
+// Receiver clock groups of the measurements below: 0 GPS (with QZSS and
+// SBAS), 1 GLONASS, 2 Galileo, 3 BeiDou, 4 NavIC.
+inline constexpr int kSppClockGroups = 5;
+
+// One satellite's corrected code and Doppler measurement, for estimators
+// that carry the receiver position themselves (tight coupling):
+//   pseudorange_m  = P - c b_s + c dt_s - T - I
+//                  = |r_s - r| + sagnac + c dt_r[clock] + e
+//   range_rate_m_s = -lambda D + c ddt_s = u . (v_s - v_r) + c ddt_r + e
+// with the troposphere T and the broadcast ionosphere I (single frequency)
+// modelled at the given position, as the SPP solver models them.
+struct CodeMeasurement {
+  SatId sat;
+  int clock = 0;
+  Eigen::Vector3d sat_position_m = Eigen::Vector3d::Zero();  // at transmission, ECEF at reception
+  Eigen::Vector3d sat_velocity_m_s = Eigen::Vector3d::Zero();
+  double pseudorange_m = 0.0;
+  double variance_m2 = 0.0;  // the SPP weight model (noise, orbit, atmosphere)
+  bool has_range_rate = false;
+  double range_rate_m_s = 0.0;
+  double elevation_rad = 0.0;
+  double cn0_dbhz = 0.0;
+};
+
+struct CodeMeasurements {
+  GpsTime time;
+  int count = 0;
+  std::array<CodeMeasurement, kMaxSatsPerEpoch> items{};
+  std::array<std::uint16_t, kNumSppRejects> rejects{};  // left out, by reason
+};
+
 class SppSolver {
  public:
   explicit SppSolver(const SppConfig& config = {});
@@ -150,6 +181,13 @@ class SppSolver {
                                  const Eigen::Vector3d& base_position_ecef_m,
                                  const SatelliteStateSource& states,
                                  const IonoUtcParams& iono) noexcept;
+
+  // The epoch's measurements (the configured systems, signals and masks)
+  // corrected at `position` (ECEF, m; it sets the elevations and the
+  // atmosphere: a few metres off changes nothing). Allocates nothing.
+  void measurements(const ObsEpoch& epoch, const SatelliteStateSource& states,
+                    const IonoUtcParams& iono, const Eigen::Vector3d& position,
+                    CodeMeasurements* out) const noexcept;
 
   [[nodiscard]] const SppConfig& config() const noexcept { return config_; }
 
