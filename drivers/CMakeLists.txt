@@ -1,7 +1,7 @@
 # drivers: one sub-library per chip or protocol; each depends on hal interfaces
 # and core only, never on a backend.
 add_library(gici_drivers INTERFACE)
-foreach(driver framing tersus uart_stream rtcm3 rinex products solution ubx ntrip imu_log bmi088)
+foreach(driver framing tersus uart_stream rtcm3 rinex products solution ubx ntrip imu_log bmi088 nav_export)
   gici_globbed_library(gici_drivers_${driver} ${CMAKE_CURRENT_SOURCE_DIR}/${driver}
     PUBLIC_DEPS gici_hal gici_core)
   target_link_libraries(gici_drivers INTERFACE gici_drivers_${driver})
@@ -21,3 +21,6 @@ target_link_libraries(gici_drivers_products PUBLIC gici_drivers_rinex)
 
 # u-blox SFRBX GPS subframes are decoded by the LNAV decoder of the OEM4 driver.
 target_link_libraries(gici_drivers_ubx PRIVATE gici_drivers_tersus)
+
+# The IMU-rate export's record uses the OEM4 CRC-32; its NMEA goes through the solution writer.
+target_link_libraries(gici_drivers_nav_export PRIVATE gici_drivers_tersus PUBLIC gici_drivers_solution)
