@@ -2,7 +2,7 @@
 # no device code, no threads. One sub-library per part (gnss/, later ins/,
 # graph/, vision/) behind the gici_estimator umbrella.
 add_library(gici_estimator INTERFACE)
-foreach(part gnss graph ins)
+foreach(part gnss graph ins timing)
   gici_globbed_library(gici_estimator_${part} ${CMAKE_CURRENT_SOURCE_DIR}/${part}
     PUBLIC_DEPS gici_core)
   target_link_libraries(gici_estimator INTERFACE gici_estimator_${part})

@@ -8,3 +8,8 @@ foreach(source ${bench_sources})
   target_compile_definitions(gici_${stem} PRIVATE GICI_SHARED_DATA_DIR="${GICI_SHARED_DATA_DIR}")
   gici_target_flags(gici_${stem})
 endforeach()
+
+# The PPS clock model over a simulated hour (tools/bench/pps-clock runs it).
+add_executable(gici_pps_clock pps_clock_main.cpp)
+target_link_libraries(gici_pps_clock PRIVATE gici_estimator_timing gici_sim)
+gici_target_flags(gici_pps_clock)

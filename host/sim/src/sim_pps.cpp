@@ -1,37 +1,26 @@
 #include "gici/sim/sim_pps.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace gici::sim {
 
 Result<std::unique_ptr<SimPps>> SimPps::create(std::string name, SimClock& clock,
                                                const SimPpsConfig& config) {
-  if (config.period_ns <= 0) {
-    return make_error(Errc::kInvalidArgument, "{}: pps period {} ns is not positive", name,
-                      config.period_ns);
-  }
-  if (config.jitter_ns < 0 || config.jitter_ns >= config.period_ns / 2) {
-    return make_error(Errc::kInvalidArgument, "{}: pps jitter {} ns outside [0, period/2)", name,
-                      config.jitter_ns);
-  }
+  if (Status s = validate_pps_config(name, config); !s.ok())
+    return s.error();
   return std::unique_ptr<SimPps>(new SimPps(std::move(name), clock, config));
 }
 
 SimPps::SimPps(std::string name, SimClock& clock, const SimPpsConfig& config)
-    : name_(std::move(name)), clock_(clock), config_(config), rng_(config.seed) {
+    : name_(std::move(name)), clock_(clock), config_(config), timeline_(config) {
   draw_next_edge_locked();
 }
 
 void SimPps::draw_next_edge_locked() {
-  next_nominal_ns_ = config_.offset_ns + next_k_ * config_.period_ns;
-  std::int64_t jitter_ns = 0;
-  if (config_.jitter_ns > 0) {
-    // Modulo keeps the draw independent of the standard library's distributions.
-    const auto span = static_cast<std::uint64_t>(2 * config_.jitter_ns + 1);
-    jitter_ns = static_cast<std::int64_t>(rng_() % span) - config_.jitter_ns;
-  }
-  next_edge_ns_ = next_nominal_ns_ + jitter_ns;
-  ++next_k_;
+  const SimPpsEdgeTruth edge = timeline_.next();
+  next_nominal_ns_ = std::llround(edge.nominal_ns);
+  next_edge_ns_ = edge.edge_ns;
 }
 
 bool SimPps::dropped_locked(std::int64_t nominal_ns) const {

@@ -3,21 +3,23 @@
 // Edge k (k = 0, 1, ...) is nominally at offset_ns + k * period_ns and really
 // at that time plus a jitter drawn uniformly from [-jitter_ns, +jitter_ns] by a
 // generator seeded with `seed` (the same config gives the same edges on every
-// run). Edges whose nominal time lies in a dropout window do not happen and do
-// not count: like the kernel's assert_sequence, the sequence counts edges that
-// occurred, starting at 1.
+// run). Optionally the board oscillator that times the edges has a frequency
+// error (drift_ppm, a linear ramp, a random walk) and the board clock steps
+// once; SimPpsTimeline (sim_pps_timeline.hpp) states that model. Edges whose nominal time lies in a
+// dropout window do not happen and do not count: like the kernel's assert_sequence, the sequence
+// counts edges that occurred, starting at 1.
 #pragma once
 
 #include <atomic>
 #include <cstdint>
 #include <memory>
 #include <mutex>
-#include <random>
 #include <string>
 #include <vector>
 
 #include "gici/hal/pps.hpp"
 #include "gici/sim/sim_clock.hpp"
+#include "gici/sim/sim_pps_timeline.hpp"
 
 namespace gici::sim {
 
@@ -26,6 +28,12 @@ struct SimPpsConfig {
   std::int64_t offset_ns = 0;
   std::int64_t jitter_ns = 0;  // must be below period_ns / 2
   std::uint64_t seed = 1;
+  // Board oscillator (see sim_pps_timeline.hpp); all zero: the nominal times above.
+  double drift_ppm = 0.0;             // board clock fast by this (> 0) against GPS time
+  double drift_rate_ppm_per_s = 0.0;  // linear frequency ramp (warm-up, ageing)
+  double random_walk_ns_per_s = 0.0;  // frequency random walk, 1-sigma per sqrt(s), ns/s
+  std::int64_t step_at_ns = 0;        // board clock step from this (stepless) nominal time
+  std::int64_t step_ns = 0;           // the step; 0: none; above -period/2
 };
 
 class SimPps final : public hal::PpsSource {
@@ -54,9 +62,8 @@ class SimPps final : public hal::PpsSource {
   SimClock& clock_;
   const SimPpsConfig config_;
   std::mutex mutex_;
-  std::mt19937_64 rng_;
+  SimPpsTimeline timeline_;
   std::vector<Dropout> dropouts_;
-  std::int64_t next_k_ = 0;
   std::int64_t next_nominal_ns_ = 0;
   std::int64_t next_edge_ns_ = 0;
   std::uint64_t edges_seen_ = 0;
