@@ -2,7 +2,9 @@
 //
 //   gici-fw                              simulated HAL, bundled sample, built-in defaults
 //   gici-fw --hal linux -c board.yaml    on the board
-//   gici-fw --replay FILE --speed 1      hardware-in-loop replay in real time
+//   gici-fw --replay FILE --speed 1      hardware-in-loop replay of an OEM4 capture in real time
+//   gici-fw --replay DIR                 replay of a recording folder (RINEX obs + nav as the
+//                                        receiver's OEM4 stream, an IMU log through the BMI088)
 //   gici-fw --print-config               the effective configuration as YAML
 //
 // Exit status: 0 after a normal end or a stop by SIGINT/SIGTERM, 1 when the run
@@ -138,7 +140,9 @@ int main(int argc, char** argv) {
                  "HAL backend: sim (simulated devices, replay) or linux (the board)")
       ->check(CLI::IsMember({"sim", "linux"}));
   app.add_option("--replay", o.replay,
-                 "sim: receiver capture (OEM4 binary) to replay; default: the bundled sample");
+                 "sim: receiver capture (OEM4 binary) to replay, or a recording folder "
+                 "(rover.obs, nav.rnx, optional imu.csv, or a replay.yaml naming the files); "
+                 "default: the bundled sample");
   app.add_option("--speed", o.speed,
                  "sim: replay speed, 'max' or a real-time factor (1 = real time)");
   app.add_flag("--print-config", o.print_config, "print the effective configuration and exit");

@@ -26,6 +26,7 @@ threads:                 # one entry per thread: priority (SCHED_FIFO 1..99, 0 =
   receiver: {priority: 60, cpu: -1}
   estimator: {priority: 40, cpu: -1}
   export: {priority: 70, cpu: -1}
+  imu: {priority: 65, cpu: -1}
 realtime:
   mlockall: false        # lock all memory at start-up
 logging:
@@ -89,6 +90,7 @@ void describe(config::Visitor& v, ThreadsConfig& c) {
   v.section("receiver", c.receiver, config::Style::kFlow);
   v.section("estimator", c.estimator, config::Style::kFlow);
   v.section("export", c.exporter, config::Style::kFlow);
+  v.section("imu", c.imu, config::Style::kFlow);
 }
 
 void describe(config::Visitor& v, RealtimeConfig& c) {

@@ -5,11 +5,21 @@
 #include <cstring>
 #include <utility>
 
+#include <filesystem>
+#include <limits>
+#include <system_error>
+
 #include "gici/core/logging.hpp"
 #include "gici/drivers/tersus/oem4_message_ids.hpp"
+#include "gici/estimator/gnss/ephemeris_store.hpp"
 #include "gici/fw/backends.hpp"
+#include "gici/replay/imu_replay.hpp"
 #include "gici/replay/receiver_replay.hpp"
+#include "gici/replay/replay_manifest.hpp"
+#include "gici/replay/rinex_replay.hpp"
+#include "gici/rinex/obs_reader.hpp"
 #include "gici/sim/sim_backend.hpp"
+#include "gici/sim/sim_bmi088.hpp"
 #include "gici/sim/sim_clock.hpp"
 
 namespace gici::fw {
@@ -26,8 +36,83 @@ constexpr std::int64_t kReplayStartNs = 1'000'000'000;
 constexpr std::size_t kReceiverFifoTriggerBytes = 16;
 constexpr int kReceiverFifoIdleCharTimes = 4;
 
+// The IMU thread's read timeout (board time): a stop request is seen at least
+// this often.
+constexpr std::int64_t kImuReadTimeoutNs = 200'000'000;
+// SPP: a solve longer than this (wall time) is counted as over budget.
+constexpr std::int64_t kSppBudgetNs = 50'000'000;
+// Ephemerides kept per satellite (gici-pos keeps 128: Galileo I/NAV and F/NAV
+// every 10 min over its 4 h look-ahead).
+constexpr std::size_t kEphemeridesPerSatellite = 128;
+
 std::string speed_text(const ReplayConfig& replay) {
   return replay.speed_factor ? fmt::format("{:g}x", *replay.speed_factor) : std::string("max");
+}
+
+// As-fast-as-possible replay with an IMU: both the receiver UART and the IMU
+// move the one simulated clock (a wait jumps it to its deadline). Left alone,
+// the UART thread could run the clock ahead of the IMU thread (FIFO overflow,
+// frames arriving between the driver's FIFO_STATUS read and its burst, a
+// watermark crossed unseen): the result would depend on thread timing. So
+// the receiver's reads are held to the board time of the IMU thread's last
+// FIFO read (plus `slack_ns`, 0 in the firmware): while the IMU runs, only the
+// IMU thread moves the clock, and a replay repeats exactly. The receiver
+// still gets every byte at its arrival time. Real-time replays do not need it.
+class PacedUart final : public hal::Uart {
+ public:
+  PacedUart(hal::Uart& inner, const hal::Clock& clock, const std::atomic<std::int64_t>& progress,
+            const std::atomic<bool>& imu_done, WakeSignal& progress_signal, std::int64_t slack_ns)
+      : inner_(inner),
+        clock_(clock),
+        progress_(progress),
+        imu_done_(imu_done),
+        progress_signal_(progress_signal),
+        slack_ns_(slack_ns) {}
+
+  Result<hal::UartRead> read(std::span<std::uint8_t> buf, std::int64_t timeout_ns) override {
+    for (;;) {
+      const WakeSignal::Ticket ticket = progress_signal_.prepare_wait();
+      if (cancelled_.load(std::memory_order_acquire) || imu_done_.load(std::memory_order_acquire)) {
+        progress_signal_.cancel_wait();
+        return inner_.read(buf, timeout_ns);
+      }
+      const std::int64_t now = clock_.now();
+      const std::int64_t limit = progress_.load(std::memory_order_acquire) + slack_ns_;
+      if (now < limit) {
+        progress_signal_.cancel_wait();
+        return inner_.read(buf, std::min(timeout_ns, limit - now));
+      }
+      progress_signal_.wait(ticket);
+    }
+  }
+  Status write(std::span<const std::uint8_t> data) override { return inner_.write(data); }
+  void cancel() override {
+    cancelled_.store(true, std::memory_order_release);
+    inner_.cancel();
+    progress_signal_.notify();
+  }
+  [[nodiscard]] std::uint32_t baud() const noexcept override { return inner_.baud(); }
+  [[nodiscard]] std::string_view name() const noexcept override { return inner_.name(); }
+
+ private:
+  hal::Uart& inner_;
+  const hal::Clock& clock_;
+  const std::atomic<std::int64_t>& progress_;
+  const std::atomic<bool>& imu_done_;
+  WakeSignal& progress_signal_;
+  const std::int64_t slack_ns_;
+  std::atomic<bool> cancelled_{false};
+};
+
+std::string describe_model(const bmi088::Bmi088Config& c) {
+  static constexpr std::array<int, 4> kAccelG{3, 6, 12, 24};
+  static constexpr std::array<int, 5> kGyroDps{2000, 1000, 500, 250, 125};
+  return fmt::format(
+      "BMI088 accel {:g} Hz +-{} g, gyro {:g} Hz (bandwidth {:g} Hz) +-{} deg/s, watermark {} "
+      "frames",
+      c.accel_odr_hz, kAccelG[static_cast<std::size_t>(c.accel_range)], c.gyro_odr_hz,
+      c.gyro_bandwidth_hz, kGyroDps[static_cast<std::size_t>(c.gyro_range)],
+      c.gyro_watermark_frames);
 }
 
 }  // namespace
@@ -37,6 +122,12 @@ Firmware::Firmware(const FirmwareConfig& config) : config_(config) {
   receiver_thread_.wanted = config.threads.receiver;
   estimator_thread_.name = "estimator";
   estimator_thread_.wanted = config.threads.estimator;
+  imu_thread_.name = "imu";
+  imu_thread_.wanted = config.threads.imu;
+}
+
+const std::vector<EpochSolution>& Firmware::solutions() const noexcept {
+  return spp_->history();
 }
 
 Firmware::~Firmware() = default;
@@ -60,12 +151,18 @@ Result<std::unique_ptr<Firmware>> Firmware::create(const FirmwareConfig& config,
 
 Status Firmware::open_sim(const std::string& default_replay) {
   const std::string path = config_.replay.path.empty() ? default_replay : config_.replay.path;
-  auto bytes = replay::read_file_bytes(path);
-  if (!bytes.ok())
-    return bytes.error().with_context("replay");
-  auto plan = replay::plan_oem4_replay(std::move(*bytes), path, kReplayStartNs, kReplayLatencyNs);
-  if (!plan.ok())
-    return plan.error().with_context("replay");
+  std::error_code ec;
+  const bool folder = std::filesystem::is_directory(path, ec);
+  std::optional<replay::ReplayPlan> oem4_plan;
+  if (!folder) {
+    auto bytes = replay::read_file_bytes(path);
+    if (!bytes.ok())
+      return bytes.error().with_context("replay");
+    auto plan = replay::plan_oem4_replay(std::move(*bytes), path, kReplayStartNs, kReplayLatencyNs);
+    if (!plan.ok())
+      return plan.error().with_context("replay");
+    oem4_plan = std::move(*plan);
+  }
 
   if (config_.replay.speed_factor) {
     auto clock = sim::SimClock::scaled_real_time(0, *config_.replay.speed_factor);
@@ -86,13 +183,117 @@ Status Firmware::open_sim(const std::string& default_replay) {
   // receive FIFO interrupting at half full, or after 4 idle character times.
   GICI_RETURN_IF_ERROR(
       (*uart)->set_receive_fifo(kReceiverFifoTriggerBytes, kReceiverFifoIdleCharTimes));
-  GICI_RETURN_IF_ERROR(replay::schedule_replay(*plan, **uart));
-
   report_.replay.path = path;
+  if (oem4_plan) {
+    GICI_RETURN_IF_ERROR(replay::schedule_replay(*oem4_plan, **uart));
+    report_.replay.bytes = oem4_plan->bytes.size();
+    report_.replay.bursts = oem4_plan->bursts.size();
+    report_.replay.planned_frames = oem4_plan->frames;
+  } else {
+    GICI_RETURN_IF_ERROR(open_sim_folder(path, *backend, **uart));
+  }
+  backend_ = std::move(backend);
+  return Status::success();
+}
+
+// A recording folder: RINEX obs + nav through the receiver UART as OEM4, and
+// an IMU log (when named) through the BMI088 model. One origin for both: the
+// earlier of the first observation epoch and the first IMU record is board
+// time kReplayStartNs.
+Status Firmware::open_sim_folder(const std::string& dir, sim::SimBackend& backend,
+                                 sim::SimUart& uart) {
+  auto set = replay::read_replay_dir(dir);
+  if (!set.ok())
+    return set.error().with_context("replay");
+  report_.replay.folder = true;
+  report_.replay.obs = set->obs;
+  if (set->imu_format != replay::ImuLogFormat::kNone) {
+    auto rec = set->imu_format == replay::ImuLogFormat::kGins
+                   ? replay::load_gins_imu(set->imu, set->imu_tag)
+                   : replay::load_gici_imu(set->imu);
+    if (!rec.ok())
+      return rec.error().with_context("replay IMU");
+    imu_recording_ = std::make_unique<replay::ImuRecording>(std::move(*rec));
+  }
+  GpsTime origin;
+  {
+    auto reader = rinex::ObsReader::open(set->obs);
+    if (!reader.ok())
+      return reader.error().with_context("replay observations");
+    auto first = std::make_unique<ObsEpoch>();
+    auto more = (*reader)->read_epoch(*first);
+    if (!more.ok())
+      return more.error().with_context("replay observations");
+    if (!*more)
+      return make_error(Errc::kInvalidArgument, "replay: {}: no observation epochs", set->obs);
+    origin = first->time;
+  }
+  if (imu_recording_ && imu_recording_->records.front().time < origin)
+    origin = imu_recording_->records.front().time;
+
+  replay::RinexReplayOptions options;
+  options.start_ns = kReplayStartNs;
+  options.latency_ns = kReplayLatencyNs;
+  options.origin = origin;
+  for (GnssSystem s : kAllSystems)
+    options.lookahead_s[static_cast<std::size_t>(s)] = gnss::ephemeris_validity_s(s);
+  replay::RinexReplayStats stats;
+  auto plan = replay::plan_rinex_replay(set->obs, set->nav, options, &stats);
+  if (!plan.ok())
+    return plan.error();
+  GICI_RETURN_IF_ERROR(replay::schedule_replay(*plan, uart));
   report_.replay.bytes = plan->bytes.size();
   report_.replay.bursts = plan->bursts.size();
   report_.replay.planned_frames = plan->frames;
-  backend_ = std::move(backend);
+  report_.replay.epochs = stats.epochs;
+  report_.replay.signals = stats.signals;
+  report_.replay.signals_left_out = stats.signals_left_out;
+  report_.replay.ephemerides = stats.ephemerides;
+  report_.replay.ephemerides_not_encoded = stats.ephemerides_not_encoded;
+  if (imu_recording_)
+    GICI_RETURN_IF_ERROR(open_imu(backend, kReplayStartNs - origin.ns()));
+  return Status::success();
+}
+
+Status Firmware::open_imu(sim::SimBackend& backend, std::int64_t offset_ns) {
+  const replay::ImuRecording& rec = *imu_recording_;
+  imu_truth_ = std::make_unique<replay::ImuReplayTruth>(rec, offset_ns);
+  const replay::ImuReplayTruth* truth = imu_truth_.get();
+  imu_model_ = std::make_unique<sim::SimBmi088>(
+      *sim_clock_, [truth](std::int64_t t_ns) { return truth->at(t_ns); });
+  GICI_RETURN_IF_ERROR(backend.add_spi_model("imu_accel", imu_model_->accel_model()));
+  GICI_RETURN_IF_ERROR(backend.add_spi_model("imu_gyro", imu_model_->gyro_model()));
+  auto accel = backend.open_spi("imu_accel");
+  if (!accel.ok())
+    return accel.error();
+  auto gyro = backend.open_spi("imu_gyro");
+  if (!gyro.ok())
+    return gyro.error();
+  imu_accel_ = std::move(*accel);
+  imu_gyro_ = std::move(*gyro);
+  const bmi088::Bmi088Config imu_config = replay::model_config_for(rec);
+  // Bring-up runs here, before any other thread moves the simulated clock,
+  // so the sample grid (and every replayed value) repeats from run to run.
+  auto imu = bmi088::Bmi088::probe(*imu_accel_, *imu_gyro_, imu_model_->accel_int1(),
+                                   imu_model_->gyro_int3(), *sim_clock_, imu_config);
+  if (!imu.ok())
+    return imu.error().with_context("imu");
+  imu_ = std::move(*imu);
+  imu_ring_ = std::make_unique<ImuRing>(config_.rings.imu_samples);
+  const bool lossless = !config_.replay.speed_factor;
+  imu_reader_ =
+      std::make_unique<ImuReader>(*imu_, *imu_ring_, data_ready_, imu_space_,
+                                  lossless ? ImuFullRingPolicy::kWait : ImuFullRingPolicy::kDrop,
+                                  truth->begin_board_ns(), truth->end_board_ns());
+  imu_sink_ = std::make_unique<ImuSampleSink>(*imu_ring_, imu_space_);
+  report_.imu.present = true;
+  report_.imu.begin_ns = truth->begin_board_ns();
+  report_.imu.end_ns = truth->end_board_ns();
+  report_.replay.imu = rec.source;
+  report_.replay.imu_records = rec.records.size();
+  report_.replay.imu_rate_hz = rec.rate_hz;
+  report_.replay.imu_model = describe_model(imu_config);
+  imu_slack_ns_ = 0;  // the paced receiver never runs the clock ahead of the IMU (PacedUart)
   return Status::success();
 }
 
@@ -118,16 +319,54 @@ Status Firmware::open_receiver() {
   if (!uart.ok())
     return uart.error();
   uart_ = std::move(*uart);
+  hal::Uart* line = uart_.get();
+  if (imu_ && !config_.replay.speed_factor) {
+    paced_uart_ = std::make_unique<PacedUart>(*uart_, backend_->clock(), imu_progress_ns_,
+                                              imu_done_, imu_progress_, imu_slack_ns_);
+    line = paced_uart_.get();
+  }
   ring_ = std::make_unique<drivers::uart_stream::ByteRing>(config_.rings.gnss_bytes);
   // An as-fast-as-possible replay waits for ring space (lossless, repeatable);
   // anything in real time drops and counts, as the line would not wait.
   const bool lossless = config_.hal == HalBackend::kSim && !config_.replay.speed_factor;
   reader_ = std::make_unique<drivers::uart_stream::UartStreamReader>(
-      *uart_, *ring_, data_ready_, space_,
+      *line, *ring_, data_ready_, space_,
       lossless ? drivers::uart_stream::FullRingPolicy::kWait
                : drivers::uart_stream::FullRingPolicy::kDrop);
   stage_ = std::make_unique<GnssStreamStage>(report_.device, *ring_, data_ready_, space_);
+  spp_ = std::make_unique<SppStage>(firmware_spp_config(), kEphemeridesPerSatellite,
+                                    kSolutionHistory, kSppBudgetNs);
+  decoder_ = std::make_unique<drivers::tersus::Oem4Decoder>(*spp_);
+  stage_->set_decoder(decoder_.get());
   return Status::success();
+}
+
+// Drains both rings, sleeping on data_ready while both are empty; ends when
+// every producer is done and its ring is empty, or on a stop request.
+void Firmware::estimator_loop() {
+  for (;;) {
+    const WakeSignal::Ticket ticket = data_ready_.prepare_wait();
+    std::size_t n = stage_->drain();
+    if (imu_sink_)
+      n += imu_sink_->drain();
+    if (n > 0) {
+      data_ready_.cancel_wait();
+      continue;
+    }
+    const bool gnss_done =
+        producer_done_.load(std::memory_order_acquire) && ring_->front() == nullptr;
+    const bool imu_finished =
+        !imu_sink_ || (imu_done_.load(std::memory_order_acquire) && imu_ring_->front() == nullptr);
+    if (stage_->stop_requested() || (gnss_done && imu_finished)) {
+      data_ready_.cancel_wait();
+      break;
+    }
+    data_ready_.wait(ticket);
+  }
+  stage_->drain();
+  if (imu_sink_)
+    imu_sink_->drain();
+  stage_->finish();
 }
 
 Status Firmware::run() {
@@ -137,14 +376,37 @@ Status Firmware::run() {
   const auto wall_start = std::chrono::steady_clock::now();
 
   Status receiver_status;
-  std::thread estimator = start_thread(estimator_thread_, [this] { stage_->run(producer_done_); });
+  Status imu_status;
+  std::thread estimator = start_thread(estimator_thread_, [this] { estimator_loop(); });
+  std::thread imu_thread;
+  if (imu_reader_) {
+    imu_thread = start_thread(imu_thread_, [this, &imu_status] {
+      while (!stop_requested_.load(std::memory_order_acquire) && !imu_reader_->past_end()) {
+        const Status step = imu_reader_->step(kImuReadTimeoutNs);
+        imu_progress_ns_.store(backend_->clock().now(), std::memory_order_release);
+        imu_progress_.notify();
+        if (!step.ok()) {
+          if (step.error().code() != Errc::kEndOfStream)
+            imu_status = step;
+          break;
+        }
+      }
+      imu_done_.store(true, std::memory_order_release);
+      imu_progress_.notify();
+      data_ready_.notify();
+    });
+  }
   std::thread receiver = start_thread(receiver_thread_, [this, &receiver_status] {
     receiver_status = reader_->run(kReadTimeoutNs);
     producer_done_.store(true, std::memory_order_release);
     data_ready_.notify();
   });
   receiver.join();
+  if (imu_thread.joinable())
+    imu_thread.join();
   estimator.join();
+  if (receiver_status.ok() && !imu_status.ok())
+    receiver_status = imu_status;
 
   const double wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
@@ -167,6 +429,9 @@ void Firmware::request_stop(std::string_view reason) {
   stop_requested_.store(true, std::memory_order_release);
   if (reader_)
     reader_->stop();
+  if (imu_reader_)
+    imu_reader_->stop();
+  imu_progress_.notify();
   if (stage_)
     stage_->stop();
 }
@@ -179,6 +444,19 @@ void Firmware::collect_report(double wall_seconds) {
   report_.ring_high_water = ring_->high_water();
   report_.counts = stage_->counts();
   report_.framer = stage_->framer_stats();
+  report_.decoder = decoder_->stats();
+  report_.spp = spp_->counts();
+  if (imu_reader_) {
+    report_.imu.reader = imu_reader_->stats();
+    report_.imu.sink = imu_sink_->counts();
+    report_.imu.driver = imu_->counters();
+    report_.imu.driver_state = std::string(bmi088::state_name(imu_->state()));
+    report_.imu.ring_capacity = imu_ring_->capacity();
+    report_.imu.ring_pushed = imu_ring_->pushed_count();
+    report_.imu.ring_overflow = imu_ring_->overflow_count();
+    report_.imu.ring_high_water = imu_ring_->high_water();
+    report_.imu.realtime = imu_thread_.realtime_applied.load();
+  }
   report_.receiver_realtime = receiver_thread_.realtime_applied.load();
   report_.estimator_realtime = estimator_thread_.realtime_applied.load();
   report_.board_time_end_ns = backend_->clock().now();

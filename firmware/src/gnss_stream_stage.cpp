@@ -67,6 +67,8 @@ void GnssStreamStage::on_frame(const drivers::tersus::Oem4Frame& frame) {
     if (gps_ms > counts_.max_gps_ms)
       counts_.max_gps_ms = gps_ms;
   }
+  if (decoder_ != nullptr)
+    decoder_->on_frame(frame);
 }
 
 // Bad input is counted by the framer (per reason) and logged here, at most

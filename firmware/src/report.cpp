@@ -4,6 +4,7 @@
 #include <string>
 
 #include "gici/drivers/tersus/oem4_message_ids.hpp"
+#include "gici/estimator/gnss/spp.hpp"
 #include "gici/fw/firmware.hpp"
 
 namespace gici::fw {
@@ -38,6 +39,61 @@ void append_drops(Appender& put, const drivers::tersus::FramerStats& s) {
   }
 }
 
+void append_decoder(Appender& put, const drivers::tersus::Oem4DecoderStats& d) {
+  put("  OEM4 decoder: {} frames", d.frames);
+  for (std::size_t i = 0; i < drivers::tersus::kOem4DecodedIds.size(); ++i) {
+    const auto& c = d.per_log[i];
+    if (c.frames == 0)
+      continue;
+    put(", {} {}/{}", drivers::tersus::oem4_message_name(drivers::tersus::kOem4DecodedIds[i]),
+        c.decoded, c.frames);
+  }
+  put(" decoded; {} of other ids skipped\n", d.total_skipped());
+  for (std::size_t i = 0; i < drivers::tersus::kOem4DecodeFailureCount; ++i) {
+    if (d.failures[i] == 0)
+      continue;
+    put("    failed: {:<14} {}\n",
+        drivers::tersus::decode_failure_name(static_cast<drivers::tersus::Oem4DecodeFailure>(i)),
+        d.failures[i]);
+  }
+}
+
+void append_spp(Appender& put, const SppStageCounts& s) {
+  put("  SPP: {} epochs, {} solved, {} failed", s.epochs, s.solved, s.failed);
+  for (std::size_t i = 0; i < kSppStatusCount; ++i) {
+    if (s.by_status[i] == 0 || i == static_cast<std::size_t>(gnss::SppStatus::kOk))
+      continue;
+    put(" ({} {})", gnss::to_string(static_cast<gnss::SppStatus>(i)), s.by_status[i]);
+  }
+  put("; ephemerides {} Kepler + {} GLONASS ({} refused), IONUTC {}\n", s.kepler_ephemerides,
+      s.glonass_ephemerides, s.ephemerides_refused, s.iono_updates);
+  if (s.has_last) {
+    put("    last epoch {}: {} ECEF {:.3f} {:.3f} {:.3f} m, {} satellites\n",
+        gps_time_text(s.last.time.ns() / 1'000'000), gnss::to_string(s.last.status),
+        s.last.position_ecef_m.x(), s.last.position_ecef_m.y(), s.last.position_ecef_m.z(),
+        s.last.num_satellites);
+  }
+}
+
+void append_imu(Appender& put, const ImuReport& m) {
+  const ImuSinkCounts& c = m.sink;
+  put("  IMU (BMI088 FIFO): {} samples", c.samples);
+  if (c.samples > 0) {
+    put(", board time {:.6f} .. {:.6f} s, largest gap {:.3f} ms, {} not increasing\n",
+        static_cast<double>(c.first_t_ns) * 1e-9, static_cast<double>(c.last_t_ns) * 1e-9,
+        static_cast<double>(c.max_gap_ns) * 1e-6, c.non_increasing);
+    const double n = static_cast<double>(c.samples);
+    put("    mean specific force {:.6f} {:.6f} {:.6f} m/s^2, angular rate {:.9f} {:.9f} {:.9f} "
+        "rad/s\n",
+        c.accel_sum[0] / n, c.accel_sum[1] / n, c.accel_sum[2] / n, c.gyro_sum[0] / n,
+        c.gyro_sum[1] / n, c.gyro_sum[2] / n);
+  } else {
+    put("\n");
+  }
+  put("    lost: {} to a full ring, {} FIFO overflows, {} dropped frames\n", m.reader.dropped_full,
+      m.driver.fifo_overflows, m.driver.dropped_frames);
+}
+
 }  // namespace
 
 std::string format_received(const FirmwareReport& r) {
@@ -47,9 +103,8 @@ std::string format_received(const FirmwareReport& r) {
   put("  receiver uart: {}\n", r.device_line);
   put("    bytes: {} read, {} lost to a full ring\n", r.uart.bytes, r.uart.bytes_dropped);
   if (r.counts.first_chunk_t_ns >= 0) {
-    put("    board time of first/last byte chunk: {:.6f} s / {:.6f} s\n",
-        static_cast<double>(r.counts.first_chunk_t_ns) * 1e-9,
-        static_cast<double>(r.counts.last_chunk_t_ns) * 1e-9);
+    put("    board time of the first byte: {:.6f} s\n",
+        static_cast<double>(r.counts.first_chunk_t_ns) * 1e-9);
   }
   put("  OEM4 frames: {} CRC-valid ({} bytes) of {} bytes decoded\n", r.framer.frames,
       r.framer.frame_bytes, r.counts.bytes);
@@ -66,6 +121,10 @@ std::string format_received(const FirmwareReport& r) {
   append_drops(put, r.framer);
   put("    GPS time span of the logs: {} .. {}\n", gps_time_text(r.counts.min_gps_ms),
       gps_time_text(r.counts.max_gps_ms));
+  append_decoder(put, r.decoder);
+  append_spp(put, r.spp);
+  if (r.imu.present)
+    append_imu(put, r.imu);
   return out;
 }
 
@@ -74,7 +133,20 @@ std::string format_report(const FirmwareReport& r) {
   Appender put{out};
   put("gici-fw report\n");
   put("  hal: {}   speed: {}   ended by: {}\n", r.hal, r.speed, r.end_reason);
-  if (!r.replay.path.empty()) {
+  if (r.replay.folder) {
+    put("  replay folder: {}\n", r.replay.path);
+    put("    observations: {} ({} epochs, {} RANGE records, {} signals without an OEM4 signal "
+        "type left out)\n",
+        r.replay.obs, r.replay.epochs, r.replay.signals, r.replay.signals_left_out);
+    put("    OEM4 stream: {} bytes in {} bursts, {} frames ({} ephemeris logs, {} ephemerides "
+        "without an OEM4 log)\n",
+        r.replay.bytes, r.replay.bursts, r.replay.planned_frames, r.replay.ephemerides,
+        r.replay.ephemerides_not_encoded);
+    if (!r.replay.imu.empty()) {
+      put("    IMU: {} ({} records at {:.2f} Hz) -> {}\n", r.replay.imu, r.replay.imu_records,
+          r.replay.imu_rate_hz, r.replay.imu_model);
+    }
+  } else if (!r.replay.path.empty()) {
     put("  replay: {} ({} bytes, {} bursts planned from {} frame headers)\n", r.replay.path,
         r.replay.bytes, r.replay.bursts, r.replay.planned_frames);
   }
@@ -84,8 +156,37 @@ std::string format_report(const FirmwareReport& r) {
   put("  ring gnss_bytes: capacity {} chunks, pushed {}, high water {}, overflow {}, "
       "full-ring waits {}\n",
       r.ring_capacity, r.ring_pushed, r.ring_high_water, r.ring_overflow, r.uart.waits_for_space);
-  put("  threads: receiver {}, estimator {}; memory {}\n",
+  if (r.counts.first_chunk_t_ns >= 0) {
+    put("  board time of first/last byte chunk: {:.6f} s / {:.6f} s\n",
+        static_cast<double>(r.counts.first_chunk_t_ns) * 1e-9,
+        static_cast<double>(r.counts.last_chunk_t_ns) * 1e-9);
+  }
+  if (r.spp.epochs > 0) {
+    put("  SPP solve time: mean {:.1f} us, max {:.1f} us, {} over the {} ms budget\n",
+        static_cast<double>(r.spp.solve_ns_total) * 1e-3 / static_cast<double>(r.spp.epochs),
+        static_cast<double>(r.spp.solve_ns_max) * 1e-3, r.spp.over_budget, 50);
+  }
+  if (r.imu.present) {
+    const auto& m = r.imu;
+    const auto& d = m.driver;
+    put("  ring imu_samples: capacity {}, pushed {}, high water {}, overflow {}, full-ring waits "
+        "{}\n",
+        m.ring_capacity, m.ring_pushed, m.ring_high_water, m.ring_overflow,
+        m.reader.waits_for_space);
+    put("  imu thread: {} reads ({} without samples), {} samples, {} outside the recording\n",
+        m.reader.reads, m.reader.empty_reads, m.reader.samples, m.reader.outside_window);
+    put("  bmi088 driver: state {}; batches {} anchored, {} continued, {} unanchored, {} anchor "
+        "rejects; frames accel {} gyro {}; faults: bus {}, chip id {}, overflow {}, config {}, "
+        "stuck {}, FIFO data {}, interrupt timeout {}; resets {} ({} failed), transitions {}, "
+        "verify reads {}\n",
+        m.driver_state, d.anchored_batches, d.continued_batches, d.unanchored_batches,
+        d.anchor_rejects, d.accel_frames, d.gyro_frames, d.bus_errors, d.chip_id_faults,
+        d.fifo_overflows, d.config_mismatches, d.stuck_faults, d.fifo_data_faults,
+        d.interrupt_timeouts, d.resets, d.reset_failures, d.transitions, d.verify_reads);
+  }
+  put("  threads: receiver {}, estimator {}{}; memory {}\n",
       r.receiver_realtime ? "SCHED_FIFO" : "normal", r.estimator_realtime ? "SCHED_FIFO" : "normal",
+      r.imu.present ? (r.imu.realtime ? ", imu SCHED_FIFO" : ", imu normal") : "",
       r.memory_locked ? "locked" : "not locked");
   put("  board time at end: {:.3f} s; wall time {:.3f} s\n",
       static_cast<double>(r.board_time_end_ns) * 1e-9, r.wall_seconds);

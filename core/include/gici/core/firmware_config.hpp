@@ -72,6 +72,7 @@ struct ThreadsConfig {
   ThreadConfig receiver{60, -1};
   ThreadConfig estimator{40, -1};
   ThreadConfig exporter{70, -1};  // YAML key "export"
+  ThreadConfig imu{65, -1};       // the IMU thread (BMI088 FIFO reads)
 
   bool operator==(const ThreadsConfig&) const = default;
 };

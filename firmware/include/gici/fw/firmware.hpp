@@ -1,13 +1,19 @@
 // gici-fw: the board firmware's wiring.
 //
 // create() builds everything the run needs — backend (simulated or Linux),
-// receiver UART handle, rings, driver and decoder stage — so that nothing is
-// allocated once run() starts the threads:
+// receiver UART handle, rings, drivers (the BMI088 is brought up here), the
+// decoder and SPP stages — so that nothing is allocated once run() starts the
+// threads:
 //
-//   receiver thread:  hal::Uart --UartStreamReader--> ByteRing (SPSC) --+
-//   estimator thread: <-- WakeSignal wake-ups -- GnssStreamStage (OEM4 framing, counts)
+//   receiver thread:  hal::Uart --UartStreamReader--> ByteRing (SPSC) --------+
+//   IMU thread:       Bmi088 (FIFO watermark edge) --ImuReader--> ImuRing ---+ |
+//   estimator thread: <-- WakeSignal data_ready -- ImuSampleSink (counts)     | |
+//                     GnssStreamStage (OEM4 framing) -> Oem4Decoder -> SppStage
 //
-// run() returns when the replayed stream ends, the UART fails, or
+// The IMU thread runs when the replay folder has an IMU log (the board table
+// has no BMI088 interrupt lines yet, so not on the Linux HAL).
+//
+// run() returns when the replayed streams end, the UART fails, or
 // request_stop() is called (SIGINT/SIGTERM in main.cpp).
 #pragma once
 
@@ -16,18 +22,30 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <vector>
 
+#include "gici/bmi088/bmi088.hpp"
 #include "gici/core/firmware_config.hpp"
 #include "gici/core/result.hpp"
 #include "gici/core/wake_signal.hpp"
+#include "gici/drivers/tersus/oem4_decoder.hpp"
 #include "gici/drivers/uart_stream/uart_stream_reader.hpp"
 #include "gici/fw/gnss_stream_stage.hpp"
+#include "gici/fw/imu_stage.hpp"
+#include "gici/fw/spp_stage.hpp"
 #include "gici/fw/threads.hpp"
 #include "gici/hal/backend.hpp"
 
 namespace gici::sim {
+class SimBackend;
 class SimClock;
-}
+class SimUart;
+class SimBmi088;
+}  // namespace gici::sim
+namespace gici::replay {
+struct ImuRecording;
+class ImuReplayTruth;
+}  // namespace gici::replay
 
 namespace gici::fw {
 
@@ -36,6 +54,33 @@ struct ReplaySummary {
   std::uint64_t bytes = 0;
   std::size_t bursts = 0;
   std::uint64_t planned_frames = 0;
+  // Recording folder (--replay DIR): what was planned from the RINEX files.
+  bool folder = false;
+  std::string obs;
+  std::uint64_t epochs = 0;
+  std::uint64_t signals = 0;
+  std::uint64_t signals_left_out = 0;
+  std::uint64_t ephemerides = 0;
+  std::uint64_t ephemerides_not_encoded = 0;
+  std::string imu;  // IMU log ("" = none)
+  std::uint64_t imu_records = 0;
+  double imu_rate_hz = 0.0;
+  std::string imu_model;  // the BMI088 configuration chosen for it
+};
+
+struct ImuReport {
+  bool present = false;
+  ImuReaderStats reader;
+  ImuSinkCounts sink;
+  bmi088::Bmi088Counters driver;
+  std::string driver_state;
+  std::size_t ring_capacity = 0;
+  std::uint64_t ring_pushed = 0;
+  std::uint64_t ring_overflow = 0;
+  std::size_t ring_high_water = 0;
+  std::int64_t begin_ns = 0;  // recording window in board time
+  std::int64_t end_ns = 0;
+  bool realtime = false;
 };
 
 struct FirmwareReport {
@@ -51,6 +96,9 @@ struct FirmwareReport {
   std::size_t ring_high_water = 0;
   GnssStreamCounts counts;
   drivers::tersus::FramerStats framer;
+  drivers::tersus::Oem4DecoderStats decoder;
+  SppStageCounts spp;
+  ImuReport imu;
   bool receiver_realtime = false;
   bool estimator_realtime = false;
   bool memory_locked = false;
@@ -85,10 +133,17 @@ class Firmware {
   void request_stop(std::string_view reason);
 
   [[nodiscard]] const FirmwareReport& report() const noexcept { return report_; }
+  // The per-epoch SPP solutions kept (the first kSolutionHistory epochs).
+  [[nodiscard]] const std::vector<EpochSolution>& solutions() const noexcept;
+
+  static constexpr std::size_t kSolutionHistory = 100'000;
 
  private:
   explicit Firmware(const FirmwareConfig& config);
   Status open_sim(const std::string& default_replay);
+  Status open_sim_folder(const std::string& dir, sim::SimBackend& backend, sim::SimUart& uart);
+  Status open_imu(sim::SimBackend& backend, std::int64_t offset_ns);
+  void estimator_loop();
   Status open_linux();
   Status open_receiver();
   void collect_report(double wall_seconds);
@@ -102,8 +157,27 @@ class Firmware {
   WakeSignal space_;
   std::unique_ptr<drivers::uart_stream::UartStreamReader> reader_;
   std::unique_ptr<GnssStreamStage> stage_;
+  std::unique_ptr<SppStage> spp_;
+  std::unique_ptr<drivers::tersus::Oem4Decoder> decoder_;
+  // IMU (replay folders with an IMU log).
+  std::unique_ptr<replay::ImuRecording> imu_recording_;
+  std::unique_ptr<replay::ImuReplayTruth> imu_truth_;
+  std::unique_ptr<sim::SimBmi088> imu_model_;
+  std::unique_ptr<hal::SpiDevice> imu_accel_;
+  std::unique_ptr<hal::SpiDevice> imu_gyro_;
+  std::unique_ptr<bmi088::Bmi088> imu_;
+  std::unique_ptr<ImuRing> imu_ring_;
+  WakeSignal imu_space_;
+  WakeSignal imu_progress_;
+  std::atomic<std::int64_t> imu_progress_ns_{0};
+  std::atomic<bool> imu_done_{false};
+  std::unique_ptr<ImuReader> imu_reader_;
+  std::unique_ptr<ImuSampleSink> imu_sink_;
+  std::unique_ptr<hal::Uart> paced_uart_;
+  std::int64_t imu_slack_ns_ = 0;  // max-speed replay with an IMU (firmware.cpp)
   ThreadSetup receiver_thread_;
   ThreadSetup estimator_thread_;
+  ThreadSetup imu_thread_;
   std::atomic<bool> producer_done_{false};
   std::atomic<bool> stop_requested_{false};
   char stop_reason_[32] = {};

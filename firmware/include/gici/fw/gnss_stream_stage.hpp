@@ -1,6 +1,7 @@
 // The decoder end of the receiver ring: pops time-tagged byte chunks, frames
-// them (OEM4) and keeps the counts the firmware reports. Later estimator
-// issues attach message decoders here; today it establishes what was received.
+// them (OEM4), keeps the counts the firmware reports and hands every
+// CRC-valid frame to the message decoder attached with set_decoder() (the
+// firmware attaches the OEM4 decoder feeding the SPP stage).
 //
 // Everything is sized at construction; drain() and the sink callbacks never
 // allocate.
@@ -51,6 +52,10 @@ class GnssStreamStage final : public drivers::tersus::Oem4Sink {
   void run(const std::atomic<bool>& producer_done);
 
   void stop() noexcept;
+  [[nodiscard]] bool stop_requested() const noexcept { return stop_.load(); }
+
+  // Frames go on to `decoder` (nullptr: none); set before the run.
+  void set_decoder(drivers::tersus::Oem4Sink* decoder) noexcept { decoder_ = decoder; }
 
   // Valid after run() returned (or from the thread that calls drain()).
   [[nodiscard]] const GnssStreamCounts& counts() const noexcept { return counts_; }
@@ -68,6 +73,7 @@ class GnssStreamStage final : public drivers::tersus::Oem4Sink {
   WakeSignal& data_ready_;
   WakeSignal& space_;
   drivers::tersus::Oem4Framer framer_;
+  drivers::tersus::Oem4Sink* decoder_ = nullptr;
   GnssStreamCounts counts_;
   std::atomic<bool> stop_{false};
   log::RateLimitedLog drop_log_{1'000'000'000};
