@@ -267,7 +267,10 @@ void PpsClock::on_receiver_time(const ReceiverTime& message) noexcept {
           [](const MessageSlot& a, const MessageSlot& b) { return a.arrival_ns < b.arrival_ns; });
       ++counters_.message_overflow;
     }
-    *slot = MessageSlot{message.arrival_ns, second_ns, message.receiver_clock_offset_ns, true};
+    if (slot->used && !slot->matched)
+      ++counters_.unmatched_messages;
+    *slot =
+        MessageSlot{message.arrival_ns, second_ns, message.receiver_clock_offset_ns, true, false};
   }
   decide_ready();
 }
@@ -299,8 +302,11 @@ void PpsClock::drop_old_messages() noexcept {
   // an edge matters while messages could fall into its window.
   const std::int64_t horizon_ns = diff_ns(now_ns_, 2 * config_.max_latency_ns);
   for (MessageSlot& m : messages_) {
-    if (m.used && m.arrival_ns < horizon_ns)
+    if (m.used && m.arrival_ns < horizon_ns) {
       m.used = false;
+      if (!m.matched)
+        ++counters_.unmatched_messages;  // no edge's window held it (e.g. PPS lost)
+    }
   }
   for (EdgeSlot& e : edges_) {
     if (e.used && e.decided && e.board_ns < horizon_ns)
@@ -314,9 +320,10 @@ void PpsClock::decide(const EdgeSlot& edge) noexcept {
   bool claimed = false;  // a message of this off-grid edge belongs to an on-grid edge
   std::int64_t second_ns = 0;
   std::int64_t offset_ns = 0;
-  for (const MessageSlot& m : messages_) {
+  for (MessageSlot& m : messages_) {
     if (!m.used || !in_window(edge.board_ns, m.arrival_ns))
       continue;
+    m.matched = true;
     const int owners = edges_in_window(m.arrival_ns);
     if (!edge.on_grid && owners > 0)
       claimed = true;

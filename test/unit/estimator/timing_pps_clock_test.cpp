@@ -480,6 +480,8 @@ TEST(PpsClock, GivenReceiverTimeWithoutPpsThenCoarse) {
   EXPECT_GT(max_error_ns, 30e6);
   EXPECT_FALSE(bench.clock.snapshot().has_fine);
   EXPECT_EQ(bench.clock.counters().accepted_edges, 0u);
+  // Every message but the newest two (still pending) went unmatched, counted.
+  EXPECT_EQ(bench.clock.counters().unmatched_messages, 98u);
 }
 
 // A coarse-grade receiver (COARSESTEERING) with PPS: never paired.

@@ -159,6 +159,7 @@ struct PpsClockCounters {
   std::uint64_t duplicate_messages = 0;   // a second already named
   std::uint64_t late_messages = 0;        // arrived for an edge already decided
   std::uint64_t message_overflow = 0;     // pending messages dropped (buffer full)
+  std::uint64_t unmatched_messages = 0;   // fine, on a second, but in no edge's window
   std::uint64_t paired_edges = 0;
   std::uint64_t inferred_edges = 0;
   std::uint64_t unpaired_edges = 0;
@@ -262,6 +263,7 @@ class PpsClock {
     std::int64_t second_ns = 0;  // the whole GPS second named
     std::int64_t receiver_clock_offset_ns = 0;
     bool used = false;
+    bool matched = false;  // was a candidate of some edge
   };
 
   void decide_ready() noexcept;
