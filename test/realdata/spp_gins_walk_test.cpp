@@ -15,8 +15,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <map>
 #include <string>
 #include <vector>
@@ -24,10 +22,8 @@
 #include <unistd.h>
 
 #include "gici/core/geodesy.hpp"
-#include "gici/rinex/writer.hpp"
 #include "gici/solution/pos_file.hpp"
-#include "gici/ubx/decoder.hpp"
-#include "gici/ubx/framer.hpp"
+#include "gins_walk_rinex.hpp"
 #include "pos_pipeline.hpp"
 
 namespace gici {
@@ -37,14 +33,6 @@ namespace fs = std::filesystem;
 const fs::path kDir = fs::path(GICI_SHARED_DATA_DIR) / "gins-walk";
 constexpr std::int64_t kTenMs = 10 * kNsPerMs;
 constexpr double kUndulation_m = -21.39;  // ellipsoidal - MSL height of NAV-PVT here
-
-class Collect : public ubx::Handler {
- public:
-  void on_epoch(const ObsEpoch& e) override { epochs.push_back(std::make_unique<ObsEpoch>(e)); }
-  void on_kepler_ephemeris(const KeplerEphemeris& e) override { nav.kepler.push_back(e); }
-  std::vector<std::unique_ptr<ObsEpoch>> epochs;
-  NavData nav;
-};
 
 struct Offsets {
   std::size_t epochs = 0;
@@ -58,31 +46,11 @@ class SppGinsWalk : public ::testing::Test {
     if (!fs::exists(kDir / "gnss_1730.ubx")) {
       return;
     }
-    std::ifstream in(kDir / "gnss_1730.ubx", std::ios::binary);
-    const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
-                                          std::istreambuf_iterator<char>());
-    Collect c;
-    ubx::Framer framer;
-    ubx::Decoder decoder(c);
-    framer.feed(bytes, decoder);
-    framer.finish(decoder);
-    const std::string tag = std::to_string(::getpid());
-    obs_ = (fs::temp_directory_path() / ("gici_walk_" + tag + ".obs")).string();
-    nav_ = (fs::temp_directory_path() / ("gici_walk_" + tag + ".nav")).string();
-    rinex::ObsHeader header;
-    header.version = 3.04;
-    header.system = 'M';
-    header.first_obs = c.epochs.front()->time;
-    for (const auto& e : c.epochs) {
-      rinex::add_observed_types(header, *e);
-    }
-    auto writer = rinex::ObsWriter::create(obs_, header);
-    ASSERT_TRUE(writer.ok()) << writer.error().message();
-    for (const auto& e : c.epochs) {
-      ASSERT_TRUE((*writer)->write_epoch(*e).ok());
-    }
-    ASSERT_TRUE((*writer)->close().ok());
-    ASSERT_TRUE(rinex::write_nav_file(nav_, c.nav).ok());
+    const testing::WalkRinex files =
+        testing::write_gins_walk_rinex(kDir / "gnss_1730.ubx", "gici_walk");
+    ASSERT_TRUE(files.ok);
+    obs_ = files.obs;
+    nav_ = files.nav;
   }
   static void TearDownTestSuite() {
     std::error_code ec;

@@ -10,6 +10,7 @@
 
 #include "gici/core/constants.hpp"
 #include "gici/core/geodesy.hpp"
+#include "gici/core/gnss_obs.hpp"
 #include "gici/imu_log/gici_csv.hpp"
 #include "gici/imu_log/gins_csv.hpp"
 #include "gici/imu_log/rtklib_tag.hpp"
@@ -143,12 +144,87 @@ Result<LcSummary> run_lc(const LcOptions& options) {
       raw_samples.push_back(s);
     }
   }
-  auto gnss_file = solution::read_pos_file(options.gnss);
-  if (!gnss_file)
-    return gnss_file.error();
-  const std::vector<NavSolution>& gnss = gnss_file->solutions;
-  if (gnss.empty())
-    return make_error(Errc::kInvalidArgument, "{}: no solutions", options.gnss);
+  // GNSS: a solution file (lc), or the SPP pipeline's epochs with their raw
+  // measurements (spp-tc; quality kNone where the SPP failed).
+  const bool tight = options.coupling == Coupling::kSppTight;
+  std::vector<NavSolution> gnss;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> raw_index;  // [begin, count) per epoch
+  std::vector<ins::RawSatellite> raw_pool;
+  if (!tight) {
+    auto gnss_file = solution::read_pos_file(options.gnss);
+    if (!gnss_file)
+      return gnss_file.error();
+    gnss = std::move(gnss_file->solutions);
+    if (gnss.empty())
+      return make_error(Errc::kInvalidArgument, "{}: no solutions", options.gnss);
+  } else {
+    PosOptions spp = options.spp;
+    spp.mode = Mode::kSpp;
+    spp.output = options.output + ".spp.pos";
+    summary.spp_output = spp.output;
+    auto measurements = std::make_unique<gnss::CodeMeasurements>();
+    std::optional<Eigen::Vector3d> last_position;
+    spp.on_spp_epoch = [&](const ObsEpoch& epoch, const gnss::SppSolution& sol,
+                           const gnss::SppSolver& solver, const gnss::SatelliteStateSource& states,
+                           const IonoUtcParams& iono) {
+      NavSolution g;
+      g.time = epoch.time;
+      if (sol.ok()) {
+        last_position = sol.position_ecef_m;
+        g.quality = SolutionQuality::kSingle;
+        g.position_ecef_m = sol.position_ecef_m;
+        g.position_cov_ecef_m2 = sol.position_cov_ecef_m2;
+        if (sol.has_velocity) {
+          g.velocity_ecef_m_s = sol.velocity_ecef_m_s;
+          g.velocity_cov_ecef_m2 = Eigen::Matrix3d::Identity() * 0.04;
+        }
+        g.num_satellites = sol.num_satellites;
+      } else {
+        g.quality = SolutionQuality::kNone;
+        ++summary.epochs_without_spp;
+        if (!last_position)
+          return;  // nowhere to model the atmosphere yet
+      }
+      solver.measurements(epoch, states, iono, *last_position, measurements.get());
+      // The highest satellites first, as many as a tight epoch takes.
+      std::array<int, kMaxSatsPerEpoch> order{};
+      const int n = measurements->count;
+      for (int i = 0; i < n; ++i)
+        order[static_cast<std::size_t>(i)] = i;
+      std::sort(order.begin(), order.begin() + n, [&](int a, int b) {
+        return measurements->items[static_cast<std::size_t>(a)].elevation_rad >
+               measurements->items[static_cast<std::size_t>(b)].elevation_rad;
+      });
+      const auto begin = static_cast<std::uint32_t>(raw_pool.size());
+      for (int i = 0; i < std::min(n, ins::kMaxRawSatellites); ++i) {
+        const gnss::CodeMeasurement& m =
+            measurements->items[static_cast<std::size_t>(order[static_cast<std::size_t>(i)])];
+        if (m.clock < 0 || m.clock >= ins::kTcClockGroups)
+          continue;
+        ins::RawSatellite r;
+        r.id = static_cast<std::uint16_t>(static_cast<int>(m.sat.system) * 100 + m.sat.prn);
+        r.clock = m.clock;
+        r.sat_position_m = m.sat_position_m;
+        r.sat_velocity_m_s = m.sat_velocity_m_s;
+        r.pseudorange_m = m.pseudorange_m;
+        r.pseudorange_sigma_m = std::sqrt(m.variance_m2);
+        r.has_range_rate = m.has_range_rate;
+        r.range_rate_m_s = m.range_rate_m_s;
+        r.range_rate_sigma_m_s =
+            options.range_rate_sigma_m_s / std::max(std::sin(m.elevation_rad), 0.1);
+        raw_pool.push_back(r);
+      }
+      raw_index.emplace_back(begin, static_cast<std::uint32_t>(raw_pool.size()) - begin);
+      gnss.push_back(g);
+    };
+    auto ran = pos::run(spp);
+    if (!ran)
+      return ran.error();
+    summary.spp = *ran;
+    if (gnss.empty())
+      return make_error(Errc::kInvalidArgument, "{}: no epoch with measurements",
+                        summary.spp.rover);
+  }
 
   const Eigen::Matrix3d c_mount = mounting_matrix(options.mounting_rpy_deg);
   std::vector<ImuSample> imu;
@@ -178,7 +254,15 @@ Result<LcSummary> run_lc(const LcOptions& options) {
     // velocities may be differences over the past interval, which lag).
     std::vector<ins::CourseSample> course;
     course.reserve(gnss.size());
-    for (std::size_t k = 1; k + 1 < gnss.size(); ++k) {
+    for (std::size_t k = 1; tight && k < gnss.size(); ++k) {
+      // spp-tc: the SPP's Doppler velocities (its positions are metres noisy).
+      if (!gnss[k].velocity_ecef_m_s)
+        continue;
+      const Eigen::Vector3d enu =
+          ecef_to_enu_vector(*gnss[k].velocity_ecef_m_s, ecef_to_geodetic(gnss[k].position_ecef_m));
+      course.push_back({board(gnss[k].time), Eigen::Vector3d(enu.y(), enu.x(), -enu.z())});
+    }
+    for (std::size_t k = 1; !tight && k + 1 < gnss.size(); ++k) {
       const double dt = (gnss[k + 1].time - gnss[k - 1].time).to_seconds();
       if (!(dt > 0.0) || dt > 1.0)
         continue;
@@ -229,13 +313,21 @@ Result<LcSummary> run_lc(const LcOptions& options) {
       } else {
         ins::GnssFix fix;
         fix.t = board(g.time);
+        fix.has_position = g.quality != SolutionQuality::kNone;
         fix.position_ecef_m = g.position_ecef_m;
-        fix.position_cov_m2 = g.position_cov_ecef_m2;
+        fix.position_cov_m2 =
+            fix.has_position ? g.position_cov_ecef_m2 : Eigen::Matrix3d::Identity();
+        if (tight) {
+          const auto [begin, count] = raw_index[next];
+          fix.raw.count = static_cast<int>(count);
+          for (std::uint32_t i = 0; i < count; ++i)
+            fix.raw.sats[i] = raw_pool[begin + i];
+        }
         if (g.velocity_ecef_m_s) {
           fix.has_velocity = true;
           fix.velocity_ecef_m_s = *g.velocity_ecef_m_s;
           fix.velocity_cov_m2_s2 = g.velocity_cov_ecef_m2;
-        } else if (next > 0 && next + 1 < gnss.size()) {
+        } else if (!tight && next > 0 && next + 1 < gnss.size()) {
           // No velocity in the file: a central difference of the positions,
           // for the heading only.
           const double dt = (gnss[next + 1].time - gnss[next - 1].time).to_seconds();
@@ -253,7 +345,9 @@ Result<LcSummary> run_lc(const LcOptions& options) {
         NavSolution sol;
         sol.time = g.time;
         const bool dr = o.status == ins::LcStatus::kDeadReckoning || out_now;
-        sol.quality = dr ? SolutionQuality::kDeadReckoning : g.quality;
+        sol.quality = dr                                    ? SolutionQuality::kDeadReckoning
+                      : g.quality == SolutionQuality::kNone ? SolutionQuality::kSingle
+                                                            : g.quality;
         sol.position_ecef_m = o.antenna_position_ecef_m;
         sol.velocity_ecef_m_s = o.state.v_m_s;
         const Geodetic geo = ecef_to_geodetic(o.antenna_position_ecef_m);
@@ -310,12 +404,17 @@ Result<LcSummary> run_lc(const LcOptions& options) {
 
   // --- Output ----------------------------------------------------------------------------------
   solution::PosHeader header;
-  header.program = "gici-pos (gici-fw) --mode lc";
+  header.program = tight ? "gici-pos (gici-fw) --mode spp-tc" : "gici-pos (gici-fw) --mode lc";
   header.input_files = {options.imu};
   if (!tag_path.empty())
     header.input_files.push_back(tag_path);
-  header.input_files.push_back(options.gnss);
-  header.pos_mode = "GNSS/INS loose coupling";
+  if (tight) {
+    header.input_files.insert(header.input_files.end(), options.spp.inputs.begin(),
+                              options.spp.inputs.end());
+  } else {
+    header.input_files.push_back(options.gnss);
+  }
+  header.pos_mode = tight ? "GNSS/INS tight coupling (SPP)" : "GNSS/INS loose coupling";
   if (!out.empty()) {
     header.obs_start = out.front().time;
     header.obs_end = out.back().time;
@@ -366,8 +465,19 @@ std::string format_lc_summary(const LcSummary& s, const LcOptions& options) {
       "outliers, {} IMU-only states; alignment after {} retries\n",
       s.solutions, s.dead_reckoning, s.counters.gnss_used, s.counters.position_outliers,
       s.counters.velocity_outliers, s.counters.imu_only_states, s.counters.alignment_retries);
-  out += fmt::format("With GNSS: horizontal RMS against the fixed epochs {:.4f} m ({} epochs)\n",
-                     s.aided_horizontal_rms_m, s.aided_compared);
+  if (options.coupling == Coupling::kSppTight) {
+    out += fmt::format(
+        "SPP: {} epochs, {} solved ({} without an SPP solution); SPP alone written to {}\n",
+        s.spp.epochs, s.spp.solutions, s.epochs_without_spp, s.spp_output);
+    out += fmt::format(
+        "TC: {} pseudorange and {} range-rate factors; screened against the INS prediction: {} "
+        "pseudoranges, {} range rates; {} receiver clock jumps\n",
+        s.counters.pseudoranges, s.counters.range_rates, s.counters.pseudoranges_screened,
+        s.counters.range_rates_screened, s.counters.clock_jumps);
+  } else {
+    out += fmt::format("With GNSS: horizontal RMS against the fixed epochs {:.4f} m ({} epochs)\n",
+                       s.aided_horizontal_rms_m, s.aided_compared);
+  }
   if (!s.outages.empty()) {
     out += "Outages (error at the last fixed epoch inside each window):\n";
     std::vector<double> errors;

@@ -1,4 +1,5 @@
-// gici-pos --mode lc: loosely coupled GNSS/INS post-processing.
+// gici-pos --mode lc: loosely coupled GNSS/INS post-processing, and
+// --mode spp-tc: SPP tight coupling of the same IMU with raw observations.
 //
 // Inputs: an IMU text log (the gins-* CSV: "ax,ay,az,gx,gy,gz,t" in g, deg/s
 // and a millisecond counter) with its RTKLIB .tag file (the counter's GPS
@@ -13,6 +14,14 @@
 // there is dead reckoning, and the summary compares it with the withheld
 // epochs (the horizontal error at the end of each window, where the withheld
 // epoch is fixed, Q=1).
+//
+// spp-tc: the GNSS input is RINEX observation and navigation files run
+// through the SPP pipeline (pos_pipeline.hpp, whose .pos is written beside
+// the output as OUT.spp.pos: SPP alone on the same epochs). Each epoch's
+// corrected pseudoranges and Dopplers (SppSolver::measurements at the SPP
+// position, or the last one when the SPP failed) become per-satellite
+// factors on the INS states (LcConfig::tight_coupling); the SPP position
+// and velocity serve the alignment and the heading only.
 //
 // Output: one solution per GNSS epoch (the antenna; Q = the GNSS epoch's
 // quality where it was used, 7 dead reckoning), as RTKLIB .pos with
@@ -29,10 +38,19 @@
 #include "gici/estimator/ins/loose_coupling.hpp"
 #include "gici/estimator/ins/time_offset.hpp"
 #include "gici/solution/pos_file.hpp"
+#include "pos_pipeline.hpp"
 
 namespace gici::pos {
 
+enum class Coupling : std::uint8_t { kLoose, kSppTight };
+
 struct LcOptions {
+  Coupling coupling = Coupling::kLoose;
+  // spp-tc: the SPP pipeline's options (inputs: observation + navigation
+  // files; its output is set to OUT.spp.pos).
+  PosOptions spp;
+  // spp-tc: range-rate standard deviation at the zenith (m/s), / sin(el).
+  double range_rate_sigma_m_s = 0.1;
   std::string imu;      // gins CSV
   std::string imu_tag;  // its .tag; empty: imu + ".tag"
   std::string gnss;     // RTKLIB .pos
@@ -71,6 +89,10 @@ struct LcSummary {
   double aided_horizontal_rms_m = 0.0;
   std::uint64_t aided_compared = 0;
   ins::LcCounters counters;
+  // spp-tc: the SPP run and how many epochs came without an SPP solution.
+  RunSummary spp;
+  std::string spp_output;
+  std::uint64_t epochs_without_spp = 0;
   graph::GraphCounters graph;
   double read_s = 0.0, solve_s = 0.0, total_s = 0.0;
 };

@@ -66,6 +66,8 @@ struct LcArgs {
   double outlier_chi = 0.0;
   bool nhc = false;
   bool zupt = false;
+  double heading_min_speed_m_s = 3.0;
+  std::string rest_thresholds = "0.2,3.44";
   std::string imu_noise;
 };
 
@@ -132,6 +134,18 @@ void add_lc_options(CLI::App& app, LcArgs& lc) {
                "lc: zero velocity and zero angular rate at states where the IMU is at rest (its "
                "scatter over the last second below the alignment thresholds)")
       ->group(group);
+  app.add_option("--heading-min-speed", lc.heading_min_speed_m_s,
+                 "lc: horizontal GNSS speed (m/s) from which the heading is set, the body's "
+                 "forward axis turned onto the velocity (a pedestrian: about 0.8)")
+      ->check(CLI::Range(0.1, 100.0))
+      ->capture_default_str()
+      ->group(group);
+  app.add_option("--rest-thresholds", lc.rest_thresholds,
+                 "lc: largest accelerometer (m/s^2) and gyro (deg/s) standard deviations of a "
+                 "window still taken as rest, for the static alignment and --zupt (a handheld "
+                 "device trembles: about 0.4,3.44)")
+      ->capture_default_str()
+      ->group(group);
   app.add_option("--tum", lc.tum, "lc: also write the trajectory with attitude as TUM")
       ->group(group);
 }
@@ -152,10 +166,28 @@ gici::Result<Eigen::Vector3d> parse_triplet(const std::string& text, const char*
   return v;
 }
 
-int run_lc_mode(const LcArgs& lc, const gici::pos::PosArgs& args) {
+int run_lc_mode(const LcArgs& lc, const gici::pos::PosArgs& args,
+                const std::vector<std::string>& inputs) {
   gici::pos::LcOptions o;
-  if (lc.imu.empty() || lc.gnss.empty())
+  const bool tight = args.mode == "spp-tc";
+  if (tight) {
+    if (lc.imu.empty())
+      return usage_error("--mode spp-tc needs --imu FILE");
+    gici::pos::PosArgs spp_args = args;
+    spp_args.mode = "spp";
+    auto spp = gici::pos::to_options(spp_args);
+    if (!spp.ok())
+      return usage_error(spp.error().message());
+    o.spp = *spp;
+    if (!inputs.empty())
+      o.spp.inputs = inputs;
+    if (o.spp.inputs.empty())
+      return usage_error("--mode spp-tc needs the observation and navigation files");
+    o.coupling = gici::pos::Coupling::kSppTight;
+    o.lc.tight_coupling = true;
+  } else if (lc.imu.empty() || lc.gnss.empty()) {
     return usage_error("--mode lc needs --imu FILE and --gnss-solution FILE");
+  }
   if (args.output.empty())
     return usage_error("no output file: give -o FILE");
   o.imu = lc.imu;
@@ -206,6 +238,22 @@ int run_lc_mode(const LcArgs& lc, const gici::pos::PosArgs& args) {
   o.lc.position_outlier_chi = lc.outlier_chi;
   o.lc.non_holonomic = lc.nhc;
   o.lc.zero_velocity = lc.zupt;
+  o.lc.heading_min_speed_m_s = lc.heading_min_speed_m_s;
+  {
+    const std::vector<std::string> parts = gici::pos::split_list(lc.rest_thresholds);
+    double v[2] = {0.0, 0.0};
+    bool ok = parts.size() == 2;
+    for (std::size_t i = 0; ok && i < 2; ++i) {
+      char* end = nullptr;
+      v[i] = std::strtod(parts[i].c_str(), &end);
+      ok = *end == '\0' && std::isfinite(v[i]) && v[i] > 0.0;
+    }
+    if (!ok)
+      return usage_error("--rest-thresholds '" + lc.rest_thresholds +
+                         "': expected two positive numbers ACC,GYRO");
+    o.lc.alignment.max_accel_std_m_s2 = v[0];
+    o.lc.alignment.max_gyro_std_rad_s = v[1] * gici::kDegToRad;
+  }
   o.lc.velocity_outlier_chi = o.lc.position_outlier_chi;
   o.format.coordinates = args.coordinates == "xyz" ? gici::solution::PosCoordinates::kXyz
                                                    : gici::solution::PosCoordinates::kLlh;
@@ -248,8 +296,10 @@ int main(int argc, char** argv) {
                  "Estimator: spp (single point positioning), rtd (code differential against a "
                  "base: the second observation file), rtk (carrier-phase differential with "
                  "ambiguity resolution against the base) or lc (GNSS/INS loose coupling of an "
-                 "IMU log with a GNSS solution file; options below)")
-      ->check(CLI::IsMember({"spp", "rtd", "rtk", "lc"}))
+                 "IMU log with a GNSS solution file; options below) or spp-tc (GNSS/INS tight "
+                 "coupling of the IMU log with the pseudoranges and Dopplers of the observation "
+                 "files; the options of lc apply)")
+      ->check(CLI::IsMember({"spp", "rtd", "rtk", "lc", "spp-tc"}))
       ->capture_default_str();
   app.add_flag("--static", args.static_rover,
                "rtk: the rover does not move (static positioning); default kinematic");
@@ -331,8 +381,8 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
 
-  if (args.mode == "lc")
-    return run_lc_mode(lc, args);
+  if (args.mode == "lc" || args.mode == "spp-tc")
+    return run_lc_mode(lc, args, inputs);
 
   auto options = gici::pos::to_options(args);
   if (!options.ok())

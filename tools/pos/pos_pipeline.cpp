@@ -585,6 +585,8 @@ Result<RunSummary> run(const PosOptions& options) {
       sol = solver.solve_differential(*epoch, *base_epoch, summary.base_position, states, iono);
     } else {
       sol = solver.solve(*epoch, states, iono);
+      if (options.on_spp_epoch)
+        options.on_spp_epoch(*epoch, sol, solver, states, iono);
     }
     summary.solve_s += seconds_since(t_solve);
     ++summary.by_status[static_cast<std::size_t>(sol.status)];

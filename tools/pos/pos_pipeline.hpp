@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -54,6 +55,14 @@ struct PosOptions {
   // A progress bar on stderr (the caller decides: a terminal and no -q). The
   // rover file is read once ahead to count its epochs.
   bool progress = false;
+  // spp: called after every epoch's solution (solved or not) with the epoch
+  // as the solver saw it (smoothed, exclusions applied), the solver and the
+  // satellite states -- the tight-coupling pipeline takes its measurements
+  // here.
+  std::function<void(const ObsEpoch& epoch, const gnss::SppSolution& solution,
+                     const gnss::SppSolver& solver, const gnss::SatelliteStateSource& states,
+                     const IonoUtcParams& iono)>
+      on_spp_epoch;
 };
 
 enum class InputKind : std::uint8_t { kObservation, kNavigation };

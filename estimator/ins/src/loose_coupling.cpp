@@ -8,6 +8,8 @@
 #include <optional>
 #include <vector>
 
+#include <ceres/loss_function.h>
+
 #include "gici/core/geodesy.hpp"
 #include "gici/estimator/graph/factors.hpp"
 #include "gici/estimator/ins/earth.hpp"
@@ -78,6 +80,76 @@ graph::SqrtInformation diagonal_sqrt_information(std::initializer_list<double> s
   return w;
 }
 
+constexpr double kOmegaOverC = gps::kEarthRotation_rad_s / kSpeedOfLight_m_s;
+
+// The median of v[0..n) (n > 0), reordering v.
+double median_of(double* v, int n) noexcept {
+  std::nth_element(v, v + n / 2, v + n);
+  const double hi = v[n / 2];
+  if (n % 2 == 1)
+    return hi;
+  return 0.5 * (hi + *std::max_element(v, v + n / 2));
+}
+
+// The antenna's position and velocity for an IMU state (gnss_factors.hpp).
+void antenna_of(const NavState& s, const ImuBias& b, const Eigen::Vector3d& gyro,
+                const Eigen::Vector3d& lever, Eigen::Vector3d* ra, Eigen::Vector3d* va) noexcept {
+  const Eigen::Vector3d arm = s.r_eb * lever;
+  *ra = s.p_m + arm;
+  *va = s.v_m_s + s.r_eb * (gyro - b.gyro_rad_s).cross(lever) - earth_rotation_ecef().cross(arm);
+}
+
+// Residuals of satellite k's measurements at the antenna state, clock left out.
+double pseudorange_residual(const RawSatellite& m, const Eigen::Vector3d& ra) noexcept {
+  const Eigen::Vector3d& rs = m.sat_position_m;
+  return m.pseudorange_m - (rs - ra).norm() - kOmegaOverC * (rs.x() * ra.y() - rs.y() * ra.x());
+}
+double range_rate_residual(const RawSatellite& m, const Eigen::Vector3d& ra,
+                           const Eigen::Vector3d& va) noexcept {
+  const Eigen::Vector3d& rs = m.sat_position_m;
+  const Eigen::Vector3d& vs = m.sat_velocity_m_s;
+  const Eigen::Vector3d u = (rs - ra).normalized();
+  const double sagnac_rate =
+      kOmegaOverC * (vs.x() * ra.y() + rs.x() * va.y() - vs.y() * ra.x() - rs.y() * va.x());
+  return m.range_rate_m_s - u.dot(vs - va) - sagnac_rate;
+}
+
+// The receiver clock the measurements give at an antenna state: per clock
+// group the median pseudorange residual, the drift the median range-rate
+// residual.
+struct ClockGuess {
+  std::array<double, kTcClockBlockSize> value{};
+  std::array<bool, kTcClockBlockSize> have{};
+};
+ClockGuess guess_clock(const RawGnss& raw, const Eigen::Vector3d& ra,
+                       const Eigen::Vector3d& va) noexcept {
+  ClockGuess g;
+  std::array<double, kMaxRawSatellites> buf{};
+  for (int k = 0; k < kTcClockGroups; ++k) {
+    int n = 0;
+    for (int i = 0; i < raw.count; ++i) {
+      const RawSatellite& m = raw.sats[static_cast<std::size_t>(i)];
+      if (m.clock == k)
+        buf[static_cast<std::size_t>(n++)] = pseudorange_residual(m, ra);
+    }
+    if (n > 0) {
+      g.value[static_cast<std::size_t>(k)] = median_of(buf.data(), n);
+      g.have[static_cast<std::size_t>(k)] = true;
+    }
+  }
+  int n = 0;
+  for (int i = 0; i < raw.count; ++i) {
+    const RawSatellite& m = raw.sats[static_cast<std::size_t>(i)];
+    if (m.has_range_rate)
+      buf[static_cast<std::size_t>(n++)] = range_rate_residual(m, ra, va);
+  }
+  if (n > 0) {
+    g.value[kTcClockGroups] = median_of(buf.data(), n);
+    g.have[kTcClockGroups] = true;
+  }
+  return g;
+}
+
 Eigen::Matrix3d floored(const Eigen::Matrix3d& cov, double sigma_floor) {
   Eigen::Matrix3d c = 0.5 * (cov + cov.transpose());
   for (int i = 0; i < 3; ++i)
@@ -118,7 +190,11 @@ struct LcEstimator::Impl {
         prior_pool(8),
         nhc_pool(c.window_size + 4),
         zero_velocity_pool(c.window_size + 4),
-        zero_rate_pool(c.window_size + 4) {
+        zero_rate_pool(c.window_size + 4),
+        pseudorange_pool(c.tight_coupling ? (c.window_size + 2) * kMaxRawSatellites : 1),
+        range_rate_pool(c.tight_coupling ? (c.window_size + 2) * kMaxRawSatellites : 1),
+        clock_pool(c.window_size + 4),
+        huber(c.raw_huber_threshold > 0.0 ? c.raw_huber_threshold : 1.0) {
     align_buffer.reserve(static_cast<std::size_t>(c.preintegration.max_samples));
     recent.resize(kRecent);
     slots.resize(static_cast<std::size_t>(c.window_size) + 1);
@@ -132,6 +208,7 @@ struct LcEstimator::Impl {
   // the IMU rate at its time.
   struct Slot {
     graph::ResidualId imu_in;
+    graph::ResidualId clock_in;  // tight coupling: the clock factor into the state
     bool has_gnss = false;
     Eigen::Vector3d gyro = Eigen::Vector3d::Zero();
   };
@@ -269,17 +346,26 @@ struct LcEstimator::Impl {
   graph::FactorPool<NonHolonomicFactor> nhc_pool;
   graph::FactorPool<ZeroVelocityFactor> zero_velocity_pool;
   graph::FactorPool<ZeroRateFactor> zero_rate_pool;
+  graph::FactorPool<PseudorangeFactor> pseudorange_pool;
+  graph::FactorPool<RangeRateFactor> range_rate_pool;
+  graph::FactorPool<ClockFactor> clock_pool;
+  ceres::HuberLoss huber;
+  ceres::LossFunction* raw_loss() noexcept {
+    return config.raw_huber_threshold > 0.0 ? &huber : nullptr;
+  }
 
   Status init_graph() {
     graph::GraphConfig g;
     g.window_size = config.window_size;
     g.max_satellites = 1;
     g.max_frequencies = 1;
-    g.max_blocks_per_state = 3;
+    g.max_blocks_per_state = config.tight_coupling ? 4 : 3;
     g.extra_blocks = 0;
-    g.max_residuals = config.window_size * 7 + 8;
+    g.max_residuals = config.tight_coupling
+                          ? (config.window_size + 2) * (2 * kMaxRawSatellites + 8) + 8
+                          : config.window_size * 7 + 8;
     g.max_priors = 2;
-    g.max_marginal_dimension = 64;
+    g.max_marginal_dimension = config.tight_coupling ? 96 : 64;
     g.max_residual_size = 15;
     g.max_blocks_per_residual = 6;
     g.max_iterations = config.max_iterations;
@@ -294,15 +380,136 @@ struct LcEstimator::Impl {
 
   // --- Blocks of a state -------------------------------------------------------
   struct Blocks {
-    graph::BlockId p, q, sb;
+    graph::BlockId p, q, sb, clk;
   };
   Blocks blocks_of(graph::StateId s) const noexcept {
     const auto b = graph->state_blocks(s);
-    return {b[0], b[1], b[2]};
+    return {b[0], b[1], b[2], b.size() > 3 ? b[3] : graph::BlockId{}};
   }
   void read_state(graph::StateId s, NavState* state, ImuBias* bias) const noexcept {
     const Blocks b = blocks_of(s);
     unpack_state(graph->values(b.p), graph->values(b.q), graph->values(b.sb), state, bias);
+  }
+
+  // --- Receiver clock (tight coupling) ----------------------------------------------
+  // The clock block of a new state: `value`, or the clock of `from`
+  // carried forward by its drift.
+  Status add_clock_block(graph::StateId st, const double* value) {
+    auto b = graph->add_block(st, graph::BlockKind::kVector,
+                              std::span<const double>(value, kTcClockBlockSize));
+    if (!b)
+      return make_error(Errc::kOverflow, "TC: graph blocks exhausted (clock)");
+    return Status::success();
+  }
+  void carried_clock(graph::StateId from, BoardTime t, double* out) const noexcept {
+    const double* c = graph->values(blocks_of(from).clk);
+    const double dt = (t - graph->state_time(from).value()).to_seconds();
+    for (int k = 0; k < kTcClockGroups; ++k)
+      out[k] = c[k] + c[kTcClockGroups] * dt;
+    out[kTcClockGroups] = c[kTcClockGroups];
+  }
+  Result<graph::ResidualId> add_clock_factor(graph::StateId from, graph::StateId to) {
+    ClockFactor* f = clock_pool.acquire();
+    if (f == nullptr)
+      return make_error(Errc::kOverflow, "TC: clock factors exhausted");
+    const double dt =
+        (graph->state_time(to).value() - graph->state_time(from).value()).to_seconds();
+    Status s =
+        f->set(std::max(dt, 1e-6), config.clock_bias_noise_m2_s, config.clock_drift_noise_m2_s3);
+    if (!s.ok()) {
+      clock_pool.release(f);
+      return s.error();
+    }
+    const graph::BlockId ids[2] = {blocks_of(from).clk, blocks_of(to).clk};
+    auto r = graph->add_residual(f, nullptr, ids, &clock_pool);
+    if (!r)
+      return r.error();
+    return *r;
+  }
+
+  // One pseudorange and one range-rate factor per satellite of the epoch
+  // at state `at`, screened against the state's current (predicted) value.
+  Status add_raw_factors(graph::StateId at, const RawGnss& raw, const Eigen::Vector3d& gyro) {
+    const Blocks b = blocks_of(at);
+    NavState st;
+    ImuBias bias;
+    read_state(at, &st, &bias);
+    Eigen::Vector3d ra, va;
+    antenna_of(st, bias, gyro, config.lever_arm_body_m, &ra, &va);
+    double* clk = graph->values(b.clk);
+    // The clock's share of the residuals; a group far off re-starts.
+    const ClockGuess g = guess_clock(raw, ra, va);
+    bool jumped = false;
+    for (int k = 0; k < kTcClockBlockSize; ++k) {
+      if (!g.have[static_cast<std::size_t>(k)])
+        continue;
+      const double off = g.value[static_cast<std::size_t>(k)] - clk[k];
+      if (k < kTcClockGroups && std::abs(off) > config.clock_jump_m) {
+        clk[k] = g.value[static_cast<std::size_t>(k)];
+        jumped = true;
+      }
+    }
+    if (jumped) {
+      ++counters.clock_jumps;
+      if (slot(at).clock_in.valid()) {
+        (void)graph->remove_residual(slot(at).clock_in);
+        slot(at).clock_in = {};
+      }
+    }
+    int added = 0;
+    for (int i = 0; i < raw.count; ++i) {
+      const RawSatellite& m = raw.sats[static_cast<std::size_t>(i)];
+      if (m.clock < 0 || m.clock >= kTcClockGroups)
+        continue;
+      const double sigma = std::max(m.pseudorange_sigma_m, config.pseudorange_sigma_floor_m);
+      const double e = pseudorange_residual(m, ra) - g.value[static_cast<std::size_t>(m.clock)];
+      if (std::abs(e) > std::max(config.pseudorange_screen_min_m, config.screen_sigmas * sigma)) {
+        ++counters.pseudoranges_screened;
+        continue;
+      }
+      PseudorangeFactor* f = pseudorange_pool.acquire();
+      if (f == nullptr)
+        return make_error(Errc::kOverflow, "TC: pseudorange factors exhausted");
+      if (!f->set(m.sat_position_m, m.pseudorange_m, sigma, m.clock, config.lever_arm_body_m)
+               .ok()) {
+        pseudorange_pool.release(f);
+        continue;
+      }
+      const graph::BlockId ids[3] = {b.p, b.q, b.clk};
+      auto r = graph->add_residual(f, raw_loss(), ids, &pseudorange_pool);
+      if (!r)
+        return r.error();
+      ++counters.pseudoranges;
+      ++added;
+    }
+    for (int i = 0; config.use_velocity && i < raw.count; ++i) {
+      const RawSatellite& m = raw.sats[static_cast<std::size_t>(i)];
+      if (!m.has_range_rate)
+        continue;
+      const double sigma = std::max(m.range_rate_sigma_m_s, config.range_rate_sigma_floor_m_s);
+      const double e = range_rate_residual(m, ra, va) - g.value[kTcClockGroups];
+      if (std::abs(e) > std::max(config.range_rate_screen_min_m_s, config.screen_sigmas * sigma)) {
+        ++counters.range_rates_screened;
+        continue;
+      }
+      RangeRateFactor* f = range_rate_pool.acquire();
+      if (f == nullptr)
+        return make_error(Errc::kOverflow, "TC: range-rate factors exhausted");
+      if (!f->set(m.sat_position_m, m.sat_velocity_m_s, m.range_rate_m_s, sigma,
+                  config.lever_arm_body_m, gyro)
+               .ok()) {
+        range_rate_pool.release(f);
+        continue;
+      }
+      const graph::BlockId ids[4] = {b.p, b.q, b.sb, b.clk};
+      auto r = graph->add_residual(f, raw_loss(), ids, &range_rate_pool);
+      if (!r)
+        return r.error();
+      ++counters.range_rates;
+    }
+    if (added == 0)
+      ++counters.raw_epochs_too_few;
+    return Status::success();
   }
 
   // --- Alignment -----------------------------------------------------------------
@@ -431,7 +638,19 @@ struct LcEstimator::Impl {
   // --- GNSS ------------------------------------------------------------------------
   Status on_gnss(const GnssFix& fix) {
     ++counters.gnss_epochs;
-    if (!fix.position_ecef_m.allFinite() || !fix.position_cov_m2.allFinite() ||
+    if (!fix.has_position && !(config.tight_coupling && fix.raw.count > 0))
+      return make_error(Errc::kInvalidArgument,
+                        "LC: GNSS epoch at {:.3f} s has neither a position nor raw measurements",
+                        fix.t.since_epoch().to_seconds());
+    if (fix.raw.count < 0 || fix.raw.count > kMaxRawSatellites)
+      return make_error(Errc::kInvalidArgument, "TC: GNSS epoch at {:.3f} s has {} satellites",
+                        fix.t.since_epoch().to_seconds(), fix.raw.count);
+    if (!fix.has_position && stage != Stage::kGraph) {
+      ++counters.gnss_before_heading;  // no position: of no use before the states exist
+      return Status::success();
+    }
+    if ((fix.has_position && !fix.position_ecef_m.allFinite()) ||
+        !fix.position_cov_m2.allFinite() ||
         (fix.has_velocity &&
          (!fix.velocity_ecef_m_s.allFinite() || !fix.velocity_cov_m2_s2.allFinite())))
       return make_error(Errc::kInvalidArgument, "LC: GNSS epoch at {:.3f} s is not finite",
@@ -539,6 +758,20 @@ struct LcEstimator::Impl {
     auto bsb = graph->add_block(*k, graph::BlockKind::kVector, std::span<const double>(sb, 9));
     if (!bp || !bq || !bsb)
       return make_error(Errc::kOverflow, "LC: graph blocks exhausted");
+    graph::ResidualId clock_ak, clock_kb;
+    if (config.tight_coupling) {
+      double clk[kTcClockBlockSize];
+      carried_clock(a, fix.t, clk);
+      GICI_RETURN_IF_ERROR(add_clock_block(*k, clk));
+      if (slot(b).clock_in.valid())
+        GICI_RETURN_IF_ERROR(graph->remove_residual(slot(b).clock_in));
+      auto r1 = add_clock_factor(a, *k);
+      auto r2 = add_clock_factor(*k, b);
+      if (!r1 || !r2)
+        return make_error(Errc::kOverflow, "TC: clock factors exhausted");
+      clock_ak = *r1;
+      clock_kb = *r2;
+    }
     const Blocks blk_a = blocks_of(a), blk_b = blocks_of(b);
     ImuFactor* f_ak = imu_pool.acquire();
     ImuFactor* f_kb = imu_pool.acquire();
@@ -555,9 +788,11 @@ struct LcEstimator::Impl {
     auto r_kb = graph->add_residual(f_kb, nullptr, ids_kb, &imu_pool);
     if (!r_ak || !r_kb)
       return make_error(Errc::kOverflow, "LC: residual blocks exhausted");
-    slot(*k) = Slot{*r_ak, false, gyro};
+    slot(*k) = Slot{*r_ak, clock_ak, false, gyro};
     copy_steps(head, intervals[static_cast<std::size_t>(k->index)]);
     slot(b).imu_in = *r_kb;
+    if (config.tight_coupling)
+      slot(b).clock_in = clock_kb;
     copy_steps(tail, interval);
     last_fix = fix;
     s = add_gnss_factors_at(*k, fix, gyro);
@@ -634,6 +869,23 @@ struct LcEstimator::Impl {
                   diagonal_sqrt_information({vs, vs, vs, gs, gs, gs, as, as, as}));
     if (!s.ok())
       return s;
+    if (config.tight_coupling) {
+      Eigen::Vector3d ra, va;
+      antenna_of(s0, b0, gyro, config.lever_arm_body_m, &ra, &va);
+      const ClockGuess g = guess_clock(fix.raw, ra, va);
+      double clk[kTcClockBlockSize];
+      graph::SqrtInformation w = graph::SqrtInformation::Zero();
+      for (int k = 0; k < kTcClockBlockSize; ++k) {
+        clk[k] = g.value[static_cast<std::size_t>(k)];
+        const bool drift = k == kTcClockGroups;
+        const double sigma = g.have[static_cast<std::size_t>(k)] ? (drift ? 10.0 : 100.0) : 1e5;
+        w(k, k) = 1.0 / sigma;
+      }
+      GICI_RETURN_IF_ERROR(add_clock_block(newest, clk));
+      s = add_prior(blocks_of(newest).clk, graph::BlockKind::kVector, kTcClockBlockSize, clk, w);
+      if (!s.ok())
+        return s;
+    }
     s = add_gnss_factors(fix, gyro);
     if (!s.ok())
       return s;
@@ -642,7 +894,7 @@ struct LcEstimator::Impl {
     pending.reset(b0);
     for (const Preintegration::Step& st : tail.steps())
       (void)pending.add(st.dt, st.accel, st.gyro);
-    slot(newest) = Slot{graph::ResidualId{}, false, gyro};
+    slot(newest) = Slot{graph::ResidualId{}, graph::ResidualId{}, false, gyro};
     intervals[static_cast<std::size_t>(newest.index)].reset(b0);
     gnss_states = 0;
     mark_gnss_state(fix.t, newest);
@@ -677,6 +929,8 @@ struct LcEstimator::Impl {
     last_velocity = {};
     last_position_factor = nullptr;
     last_velocity_factor = nullptr;
+    if (config.tight_coupling && fix.raw.count > 0)
+      return add_raw_factors(at, fix.raw, gyro);
     GnssPositionFactor* pf = position_pool.acquire();
     if (pf == nullptr)
       return make_error(Errc::kOverflow, "LC: position factors exhausted");
@@ -737,6 +991,16 @@ struct LcEstimator::Impl {
     auto bsb = graph->add_block(*state, graph::BlockKind::kVector, std::span<const double>(sb, 9));
     if (!bp || !bq || !bsb)
       return make_error(Errc::kOverflow, "LC: graph blocks exhausted");
+    graph::ResidualId clock_in;
+    if (config.tight_coupling) {
+      double clk[kTcClockBlockSize];
+      carried_clock(newest, t, clk);
+      GICI_RETURN_IF_ERROR(add_clock_block(*state, clk));
+      auto rc = add_clock_factor(newest, *state);
+      if (!rc)
+        return rc.error();
+      clock_in = *rc;
+    }
     ImuFactor* f = imu_pool.acquire();
     if (f == nullptr)
       return make_error(Errc::kOverflow, "LC: IMU factors exhausted");
@@ -751,7 +1015,7 @@ struct LcEstimator::Impl {
       return r.error();
     newest = *state;
     slot(newest) =
-        Slot{*r, false,
+        Slot{*r, clock_in, false,
              interval.steps().empty() ? Eigen::Vector3d::Zero() : interval.steps().back().gyro};
     copy_steps(interval, intervals[static_cast<std::size_t>(newest.index)]);
     return Status::success();

@@ -68,8 +68,29 @@
 #include "gici/estimator/ins/imu_model.hpp"
 #include "gici/estimator/ins/motion_factors.hpp"
 #include "gici/estimator/ins/preintegration.hpp"
+#include "gici/estimator/ins/tight_factors.hpp"
 
 namespace gici::ins {
+
+// One satellite's corrected code and Doppler measurement for tight coupling
+// (tight_factors.hpp gives the model): pseudorange = |r_s - r_a| + sagnac +
+// c_k + e, range rate = u . (v_s - v_a) + d(sagnac)/dt + d + e.
+struct RawSatellite {
+  std::uint16_t id = 0;  // the caller's satellite number (for the counters' logs)
+  int clock = 0;         // receiver clock group, 0 .. kTcClockGroups - 1
+  Eigen::Vector3d sat_position_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sat_velocity_m_s = Eigen::Vector3d::Zero();
+  double pseudorange_m = 0.0;
+  double pseudorange_sigma_m = 1.0;
+  bool has_range_rate = false;
+  double range_rate_m_s = 0.0;
+  double range_rate_sigma_m_s = 0.1;
+};
+inline constexpr int kMaxRawSatellites = 48;
+struct RawGnss {
+  int count = 0;
+  std::array<RawSatellite, kMaxRawSatellites> sats{};
+};
 
 struct GnssFix {
   BoardTime t;                                                // the IMU's clock
@@ -82,6 +103,13 @@ struct GnssFix {
   // without velocities): used to set the heading, never as a factor (it is
   // correlated with the positions).
   bool velocity_for_heading_only = false;
+  // Tight coupling (LcConfig::tight_coupling): the epoch's raw measurements.
+  // They, not the position and velocity, constrain the states; the position
+  // (an SPP solution, say) and velocity serve the alignment and the heading.
+  // Without a position (the SPP failed) the epoch still counts once the
+  // states exist.
+  bool has_position = true;
+  RawGnss raw;
 };
 
 struct LcConfig {
@@ -126,6 +154,26 @@ struct LcConfig {
   double initial_velocity_sigma_m_s = 0.5;
   double initial_gyro_bias_sigma_rad_s = 50.0 / 3600.0 * 3.14159265358979323846 / 180.0;
   double initial_accel_bias_sigma_m_s2 = 0.2;
+  // Tight coupling: every state carries the receiver clock (one bias per
+  // clock group and a drift, tight_factors.hpp) joined by clock factors;
+  // GNSS epochs with raw measurements add one pseudorange and one range-rate
+  // factor per satellite instead of the position and velocity factors.
+  bool tight_coupling = false;
+  double pseudorange_sigma_floor_m = 0.3;
+  double range_rate_sigma_floor_m_s = 0.02;
+  double clock_bias_noise_m2_s = 1.0;    // white frequency noise of the bias
+  double clock_drift_noise_m2_s3 = 0.1;  // random walk of the drift
+  // Screening against the INS prediction: at each new epoch the residuals of
+  // the predicted state, less their median per clock group (the clock's
+  // share), are compared with max(screen_min, screen_sigmas * sigma): larger
+  // ones are left out (counted). A clock group whose median exceeds
+  // clock_jump_m re-starts its bias there (receiver clock reset).
+  double pseudorange_screen_min_m = 10.0;
+  double range_rate_screen_min_m_s = 1.0;
+  double screen_sigmas = 5.0;
+  double clock_jump_m = 1000.0;
+  // Huber loss on the whitened raw residuals (0: plain least squares).
+  double raw_huber_threshold = 2.0;
 };
 
 enum class LcStatus : std::uint8_t {
@@ -186,6 +234,13 @@ struct LcCounters {
   std::uint64_t reintegrations = 0;
   std::uint64_t alignments = 0;
   std::uint64_t alignment_retries = 0;  // alignment windows refused for motion
+  // Tight coupling.
+  std::uint64_t pseudoranges = 0;  // factors added
+  std::uint64_t range_rates = 0;
+  std::uint64_t pseudoranges_screened = 0;  // left out by the screening
+  std::uint64_t range_rates_screened = 0;
+  std::uint64_t clock_jumps = 0;
+  std::uint64_t raw_epochs_too_few = 0;  // fewer than one satellite left: no factor
 };
 
 class LcEstimator {
