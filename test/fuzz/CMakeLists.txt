@@ -242,3 +242,13 @@ gici_fuzzer(scenario_yaml_fuzz
 add_custom_command(TARGET scenario_yaml_fuzz_seeds POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/scenario_seed.yaml
           ${CMAKE_CURRENT_BINARY_DIR}/seeds/scenario_yaml_fuzz/)
+
+# gici-fw recording folder manifests (replay.yaml). No manifest exists in the
+# shared data: the seed is the documented key set, test/fuzz/replay_manifest_seed.yaml.
+gici_fuzzer(replay_manifest_fuzz
+  SOURCES replay_manifest_fuzz.cpp ${CMAKE_SOURCE_DIR}/host/replay/src/replay_manifest.cpp
+  INCLUDES ${CMAKE_SOURCE_DIR}/host/replay/include
+  DEPS gici_core)
+add_custom_command(TARGET replay_manifest_fuzz_seeds POST_BUILD
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/replay_manifest_seed.yaml
+          ${CMAKE_CURRENT_BINARY_DIR}/seeds/replay_manifest_fuzz/)

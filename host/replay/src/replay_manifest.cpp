@@ -1,9 +1,9 @@
 #include "gici/replay/replay_manifest.hpp"
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <system_error>
-
-#include "gici/replay/receiver_replay.hpp"
 
 namespace gici::replay {
 namespace {
@@ -151,12 +151,18 @@ Result<ReplaySet> read_replay_dir(const std::string& dir) {
   const std::string manifest = resolve(dir, std::string(kReplayManifestName));
   ReplaySet set;
   if (std::filesystem::exists(manifest, ec)) {
-    auto bytes = read_file_bytes(manifest, kMaxManifestBytes);
-    if (!bytes.ok())
-      return bytes.error();
-    auto parsed = parse_replay_manifest(
-        std::string_view(reinterpret_cast<const char*>(bytes->data()), bytes->size()), manifest,
-        dir);
+    const auto size = std::filesystem::file_size(manifest, ec);
+    if (ec)
+      return make_error(Errc::kIo, "{}: {}", manifest, ec.message());
+    if (size > kMaxManifestBytes) {
+      return make_error(Errc::kInvalidArgument, "{}: {} bytes, more than a manifest's {}", manifest,
+                        size, kMaxManifestBytes);
+    }
+    std::ifstream in(manifest, std::ios::binary);
+    if (!in)
+      return make_error(Errc::kIo, "{}: cannot open", manifest);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    auto parsed = parse_replay_manifest(text, manifest, dir);
     if (!parsed.ok())
       return parsed.error();
     set = std::move(*parsed);
