@@ -243,6 +243,20 @@ add_custom_command(TARGET scenario_yaml_fuzz_seeds POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/scenario_seed.yaml
           ${CMAKE_CURRENT_BINARY_DIR}/seeds/scenario_yaml_fuzz/)
 
+# IMU-rate export decoders: the binary navigation record and the CAN frames
+# (drivers/nav_export). No capture of either exists: the seeds are records and
+# frames built by nav_export_seeds.py from the real solution file of gins-drive.
+gici_fuzzer(nav_export_fuzz
+  SOURCES nav_export_fuzz.cpp ${CMAKE_SOURCE_DIR}/drivers/nav_export/src/nav_record.cpp
+          ${CMAKE_SOURCE_DIR}/drivers/nav_export/src/nav_can.cpp
+          ${CMAKE_SOURCE_DIR}/drivers/tersus/src/oem4_crc.cpp
+  INCLUDES ${CMAKE_SOURCE_DIR}/drivers/nav_export/include ${CMAKE_SOURCE_DIR}/drivers/tersus/include
+           ${CMAKE_SOURCE_DIR}/hal/include
+  DEPS gici_core)
+add_custom_command(TARGET nav_export_fuzz_seeds POST_BUILD
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/nav_export_seeds.py ${GICI_SHARED_DATA_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/seeds/nav_export_fuzz gins-drive/gnss_1934_sf.pos)
+
 # gici-fw recording folder manifests (replay.yaml). No manifest exists in the
 # shared data: the seed is the documented key set, test/fuzz/replay_manifest_seed.yaml.
 gici_fuzzer(replay_manifest_fuzz

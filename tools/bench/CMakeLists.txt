@@ -13,3 +13,6 @@ endforeach()
 add_executable(gici_pps_clock pps_clock_main.cpp)
 target_link_libraries(gici_pps_clock PRIVATE gici_estimator_timing gici_sim)
 gici_target_flags(gici_pps_clock)
+
+# The IMU-rate export benchmark runs the firmware's ExportStage.
+target_link_libraries(gici_export_bench PRIVATE gici_firmware)

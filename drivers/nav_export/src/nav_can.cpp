@@ -170,6 +170,9 @@ Result<NavCanFrame> decode_can_frame(const hal::CanFrame& f, const CanLayout& la
       const std::uint64_t tow_ms = get_bits(d, 16, 32);
       if (tow_ms >= 604'800'000U)
         return make_error(Errc::kOutOfRange, "nav CAN: NAV_TIME time of week {} ms", tow_ms);
+      if (get_bits(d, 0, 16) > static_cast<std::uint64_t>(kMaxGpsWeek))
+        return make_error(Errc::kOutOfRange, "nav CAN: NAV_TIME GPS week {} (at most {})",
+                          get_bits(d, 0, 16), kMaxGpsWeek);
       v->gps_week = static_cast<double>(get_bits(d, 0, 16));
       v->gps_tow_s = static_cast<double>(tow_ms) * 0.001;
       v->sequence = static_cast<double>(get_bits(d, 48, 16));

@@ -90,7 +90,7 @@ Result<std::size_t> encode_record(const NavExportState& s, std::span<std::uint8_
   if (s.gps_time_valid) {
     week = s.gps_time.week();
     tow = s.gps_time.tow_s();
-    if (week < 0 || week > 0xffff)
+    if (week < 0 || week > kMaxGpsWeek)
       return make_error(Errc::kInvalidArgument, "nav record {}: GPS week {}", s.sequence, week);
   }
   std::uint8_t* p = out.data();
@@ -159,11 +159,16 @@ Result<DecodedRecord> decode_record(std::span<const std::uint8_t> in) noexcept {
   s.sigma_valid = (flags & kFlagSigmaValid) != 0;
   const std::uint16_t week = get<std::uint16_t>(p + kOffWeek);
   const double tow = get_f64(p + kOffTow);
-  if (!std::isfinite(tow) || tow < 0.0 || tow >= kSecondsPerWeek)
+  // Seconds of week to the nanosecond; 604799.9999999999 rounds to a full week.
+  const std::int64_t tow_ns =
+      std::isfinite(tow) && tow >= 0.0 && tow < kSecondsPerWeek ? std::llround(tow * 1e9) : -1;
+  if (tow_ns < 0 || tow_ns >= static_cast<std::int64_t>(kSecondsPerWeek) * kNsPerSecond)
     return make_error(Errc::kOutOfRange, "nav record {}: GPS seconds of week {}", s.sequence, tow);
   if (s.gps_time_valid) {
-    s.gps_time =
-        GpsTime::from_week_tow_ns(week, static_cast<std::int64_t>(std::llround(tow * 1e9)));
+    if (week > kMaxGpsWeek)
+      return make_error(Errc::kOutOfRange, "nav record {}: GPS week {} (at most {})", s.sequence,
+                        week, kMaxGpsWeek);
+    s.gps_time = GpsTime::from_week_tow_ns(week, tow_ns);
   } else if (week != 0 || tow != 0.0) {
     return make_error(Errc::kParse, "nav record {}: GPS time without its valid flag", s.sequence);
   }

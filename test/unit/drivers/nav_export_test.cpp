@@ -199,6 +199,12 @@ TEST(NavRecord, GivenCorruptOrShortBytesThenEachFaultHasItsOwnError) {
   b[18] = 0;  // GPS time not valid, but week and seconds set
   reseal(b);
   expect(b, Errc::kParse, "without its valid flag");
+  // Found by nav_export_fuzz: a week past 15250 overflowed the nanoseconds of GpsTime.
+  b = good;
+  b[16] = 0x40;
+  b[17] = 0x9c;  // week 40000
+  reseal(b);
+  expect(b, Errc::kOutOfRange, "GPS week 40000");
   b = good;
   for (std::size_t i = 32; i < 40; ++i)
     b[i] = 0xff;  // latitude NaN
@@ -315,6 +321,11 @@ TEST(NavCan, GivenForeignOrDamagedFramesThenTheyAreRefusedWithTheReason) {
   f = frames[0];
   f.data[5] = 0xff;
   expect(f, Errc::kOutOfRange, "time of week");
+  // Found by nav_export_fuzz: week 40000 does not fit GpsTime.
+  f = frames[0];
+  f.data[0] = 0x40;
+  f.data[1] = 0x9c;
+  expect(f, Errc::kOutOfRange, "GPS week 40000");
   EXPECT_EQ(v.seen, 0u);
   CanLayout high;
   high.id_base = 0x7fc;

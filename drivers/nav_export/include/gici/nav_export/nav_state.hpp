@@ -20,6 +20,9 @@ enum class NavStatus : std::uint8_t {
   kDeadReckoning = 4,
 };
 inline constexpr std::uint8_t kNavStatusMax = 4;
+// The largest GPS week the decoders accept: nanoseconds since the GPS epoch
+// (GpsTime) overflow 64 bits past week 15250 (year 2272).
+inline constexpr std::int32_t kMaxGpsWeek = 15000;
 const char* to_string(NavStatus status) noexcept;
 
 struct NavExportState {
