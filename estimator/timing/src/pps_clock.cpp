@@ -38,7 +38,17 @@ std::int64_t round_to_ns(double ns) noexcept {
 
 // The nearest whole GPS second (ns).
 std::int64_t nearest_second_ns(std::int64_t gps_ns) noexcept {
-  return detail::floor_div(gps_ns + kNsPerSecond / 2, kNsPerSecond) * kNsPerSecond;
+  constexpr std::int64_t kMin = std::numeric_limits<std::int64_t>::min() / kNsPerSecond;
+  constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max() / kNsPerSecond;
+  const std::int64_t whole = std::max(detail::floor_div(gps_ns, kNsPerSecond), kMin);
+  const std::int64_t rest = gps_ns - whole * kNsPerSecond;
+  return (rest >= kNsPerSecond / 2 && whole < kMax ? whole + 1 : whole) * kNsPerSecond;
+}
+
+// |d|, saturating (|INT64_MIN| does not exist).
+std::int64_t abs_ns(std::int64_t d) noexcept {
+  return d == std::numeric_limits<std::int64_t>::min() ? std::numeric_limits<std::int64_t>::max()
+                                                       : (d < 0 ? -d : d);
 }
 
 }  // namespace
@@ -194,7 +204,7 @@ void PpsClock::on_edge(std::int64_t board_ns, std::uint64_t sequence) noexcept {
   const bool duplicate = std::any_of(edges_.begin(), edges_.end(), [&](const EdgeSlot& e) {
     return e.used &&
            (e.board_ns == board_ns || (sequence != 0 && e.sequence == sequence &&
-                                       std::abs(diff_ns(e.board_ns, board_ns)) < kNsPerSecond / 2));
+                                       abs_ns(diff_ns(e.board_ns, board_ns)) < kNsPerSecond / 2));
   });
   if (duplicate) {
     ++counters_.duplicate_edges;
@@ -247,7 +257,7 @@ void PpsClock::on_receiver_time(const ReceiverTime& message) noexcept {
   const std::int64_t second_ns = nearest_second_ns(message.gps.ns());
   if (message.grade == ReceiverTimeGrade::kCoarse) {
     ++counters_.coarse_messages;
-  } else if (std::abs(diff_ns(message.gps.ns(), second_ns)) > config_.second_tolerance_ns) {
+  } else if (abs_ns(diff_ns(message.gps.ns(), second_ns)) > config_.second_tolerance_ns) {
     ++counters_.off_second_messages;
   } else if (std::any_of(edges_.begin(), edges_.end(), [&](const EdgeSlot& e) {
                return e.used && e.decided && in_window(e.board_ns, message.arrival_ns);
@@ -361,9 +371,10 @@ void PpsClock::decide(const EdgeSlot& edge) noexcept {
     if (snapshot_.fine_sigma_ns(dg_ns / kNsPerSecondD) < config_.infer_max_sigma_ns) {
       const std::int64_t predicted_gps_ns = add_ns(snapshot_.anchor_gps_ns, round_to_ns(dg_ns));
       ++counters_.inferred_edges;
-      measure(edge.board_ns,
-              diff_ns(nearest_second_ns(predicted_gps_ns + last_offset_ns_), last_offset_ns_),
-              true);
+      measure(
+          edge.board_ns,
+          diff_ns(nearest_second_ns(add_ns(predicted_gps_ns, last_offset_ns_)), last_offset_ns_),
+          true);
       return;
     }
   }

@@ -7,8 +7,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
+#include <random>
 #include <vector>
 
 #include "gici/core/alloc_counter.hpp"
@@ -38,6 +41,10 @@ sim::SimReceiverTimeConfig receiver(double loss = 0.0) {
   c.first_second_gps_ns = kFirstSecondNs;
   c.loss_probability = loss;
   return c;
+}
+
+std::int64_t nearest(std::mt19937_64& rng, std::int64_t board_ns) {
+  return kFirstSecondNs + (board_ns / kS + static_cast<std::int64_t>(rng() % 3)) * kS;
 }
 
 ReceiverTime to_receiver_time(const sim::SimReceiverTimeMessage& m) {
@@ -524,6 +531,58 @@ TEST(PpsClock, GivenSteadyStateThenNoAllocationPerEdgeMessageOrQuery) {
   EXPECT_EQ(mark.thread_allocations(), 0u);
   EXPECT_GT(sum_ns, 0.0);
   EXPECT_EQ(clock.quality(), ClockQuality::kLocked);
+}
+
+// Arbitrary inputs (extreme board and GPS times, garbage sequences, every
+// grade, calls in any order): never a crash or undefined behaviour (the
+// sanitizer builds run this), sigma never NaN, the quality always one of the
+// six.
+TEST(PpsClock, GivenArbitraryInputsThenOutputsStayDefined) {
+  std::mt19937_64 rng(42);
+  constexpr std::int64_t kMin = std::numeric_limits<std::int64_t>::min();
+  constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
+  const std::array<std::int64_t, 8> extremes = {kMin, kMin + 1, -1,   0,
+                                                1,    kMax - 1, kMax, kFirstSecondNs};
+  auto value = [&](std::int64_t base) {
+    if (rng() % 4 == 0)
+      return extremes[rng() % extremes.size()];
+    std::int64_t v = 0;
+    if (__builtin_add_overflow(base, static_cast<std::int64_t>(rng() % (20 * kS)) - 10 * kS, &v))
+      return base > 0 ? kMax : kMin;
+    return v;
+  };
+  PpsClock clock;
+  std::int64_t board = 50 * kS;
+  for (int i = 0; i < 50'000; ++i) {
+    board += static_cast<std::int64_t>(rng() % kS);
+    const std::int64_t b = value(board);
+    switch (rng() % 5) {
+      case 0:
+        clock.on_edge(b, rng() % 8);
+        break;
+      case 1: {
+        ReceiverTime m;
+        m.arrival_ns = b;
+        m.gps = GpsTime::from_ns(rng() % 2 ? value(kFirstSecondNs + board) : nearest(rng, board));
+        m.grade = static_cast<ReceiverTimeGrade>(rng() % 3);
+        m.receiver_clock_offset_ns = rng() % 8 == 0 ? value(0) : 0;
+        clock.on_receiver_time(m);
+        break;
+      }
+      case 2:
+        clock.advance(b);
+        break;
+      default: {
+        const GpsConversion g = clock.to_gps(b);
+        ASSERT_FALSE(std::isnan(g.sigma_ns));
+        ASSERT_LE(static_cast<int>(g.quality), static_cast<int>(ClockQuality::kStepDetected));
+        const BoardConversion back = clock.to_board(GpsTime::from_ns(value(g.gps.ns())));
+        ASSERT_FALSE(std::isnan(back.sigma_ns));
+      }
+    }
+  }
+  const PpsClockCounters& c = clock.counters();
+  EXPECT_GT(c.edges + c.messages, 10'000u);
 }
 
 }  // namespace
