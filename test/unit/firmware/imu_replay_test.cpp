@@ -74,7 +74,9 @@ TEST(ImuReplay, GivenTheGinsDriveLogWhenReplayedIntoTheModelThenTheDriverReadsIt
   std::uint64_t checked = 0;
   std::uint64_t acc_bad = 0;
   std::uint64_t gyr_bad = 0;
-  double acc_worst = 0.0;
+  double acc_worst = 0.0;           // interpolated values against the rule
+  double extrapolated_worst = 0.0;  // extrapolated values (bound 0.5 (1 + 2 w / T))
+  std::uint64_t extrapolated_values = 0;
   double gyr_worst = 0.0;
   double held_worst = 0.0;  // accel against the record held at the gyro time
   std::size_t first_index = 0;
@@ -131,7 +133,12 @@ TEST(ImuReplay, GivenTheGinsDriveLogWhenReplayedIntoTheModelThenTheDriverReadsIt
         const double extrapolation_bound = 0.5 * (1.0 + 2.0 * w / static_cast<double>(a1 - a0));
         const double di = std::abs(o->accel_m_s2[k] - interpolated) / acc_lsb;
         const double de = std::abs(o->accel_m_s2[k] - extrapolated) / acc_lsb;
-        const double da = std::min(di, de <= extrapolation_bound ? std::min(de, 1.0) : de);
+        const bool extrapolated_fits = de <= extrapolation_bound && de < di;
+        const double da = extrapolated_fits ? 0.0 : di;  // di > 1 fails below
+        if (extrapolated_fits) {
+          ++extrapolated_values;
+          extrapolated_worst = std::max(extrapolated_worst, de);
+        }
         const double dg = std::abs(o->gyro_rad_s[k] - want.angular_rate_rad_s[k]) / gyr_lsb;
         held_worst = std::max(held_worst,
                               std::abs(o->accel_m_s2[k] - want.specific_force_m_s2[k]) / acc_lsb);
@@ -152,9 +159,11 @@ TEST(ImuReplay, GivenTheGinsDriveLogWhenReplayedIntoTheModelThenTheDriverReadsIt
   EXPECT_NEAR(static_cast<double>(last_index), static_cast<double>(checked), 60.0);
   EXPECT_EQ((*imu)->counters().fifo_overflows, 0u);
   std::printf(
-      "imu replay: %llu samples, worst accel %.3f LSB (%.3f LSB from the record held at the "
-      "gyro time), gyro %.3f LSB\n",
-      static_cast<unsigned long long>(checked), acc_worst, held_worst, gyr_worst);
+      "imu replay: %llu samples, accel interpolated worst %.3f LSB, %llu values extrapolated "
+      "worst %.3f LSB (%.3f LSB from the record held at the gyro time), gyro %.3f LSB\n",
+      static_cast<unsigned long long>(checked), acc_worst,
+      static_cast<unsigned long long>(extrapolated_values), extrapolated_worst, held_worst,
+      gyr_worst);
 }
 
 TEST(ImuReplay, GivenAMissingTagFileThenTheErrorNamesIt) {
