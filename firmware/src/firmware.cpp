@@ -342,7 +342,8 @@ Status Firmware::open_receiver() {
 }
 
 // Drains both rings, sleeping on data_ready while both are empty; ends when
-// every producer is done and its ring is empty, or on a stop request.
+// every producer is done and its ring is empty (a stop request ends the
+// producers first, so what they pushed before stopping is still counted).
 void Firmware::estimator_loop() {
   for (;;) {
     const WakeSignal::Ticket ticket = data_ready_.prepare_wait();
@@ -357,7 +358,7 @@ void Firmware::estimator_loop() {
         producer_done_.load(std::memory_order_acquire) && ring_->front() == nullptr;
     const bool imu_finished =
         !imu_sink_ || (imu_done_.load(std::memory_order_acquire) && imu_ring_->front() == nullptr);
-    if (stage_->stop_requested() || (gnss_done && imu_finished)) {
+    if (gnss_done && imu_finished) {
       data_ready_.cancel_wait();
       break;
     }

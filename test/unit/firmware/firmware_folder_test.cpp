@@ -206,6 +206,9 @@ TEST(FirmwareFolder, GivenAStopRequestDuringARealTimeReplayThenEveryThreadEndsAn
   EXPECT_GT(r.imu.sink.samples, 20u) << "the IMU ran until the stop";
   EXPECT_LT(r.imu.sink.samples, 1000u);
   EXPECT_GT(r.spp.epochs, 0u);
+  // What the producers pushed before they stopped was consumed, not lost.
+  EXPECT_EQ(r.imu.sink.samples, r.imu.ring_pushed);
+  EXPECT_EQ(r.counts.chunks, r.ring_pushed);
 }
 
 TEST(FirmwareFolder, GivenAManifestWithAnUnknownKeyThenTheErrorNamesFileAndLine) {
