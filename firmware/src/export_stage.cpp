@@ -5,6 +5,8 @@
 #include <cmath>
 #include <span>
 
+#include "gici/estimator/ins/earth.hpp"
+
 namespace gici::fw {
 namespace {
 
@@ -191,10 +193,14 @@ void ExportStage::write_outputs(const ins::PropagatedState& p, const ImuSample& 
                               config_.output_lever_arm_body_m[1],
                               config_.output_lever_arm_body_m[2]);
   const Eigen::Vector3d p_out = p.state.p_m + p.state.r_eb * lever;
-  // The velocity of the output point differs from the IMU's by the rotation
-  // rate times the lever arm; that term (mm/s for a 1 m arm at 0.5 deg/s)
-  // is left out.
-  nav_export::set_from_ecef(p_out, p.state.v_m_s, p.state.r_eb, &s);
+  // The output point moves with the IMU plus the body's rotation (against
+  // the earth) times the lever arm: v + R (w_eb x l), w_eb from this
+  // sample's rate minus the gyro bias and the earth rate.
+  const Eigen::Vector3d gyro(sample.gyro_rad_s[0], sample.gyro_rad_s[1], sample.gyro_rad_s[2]);
+  const Eigen::Vector3d w_eb =
+      gyro - p.bias.gyro_rad_s - p.state.r_eb.transpose() * ins::earth_rotation_ecef();
+  const Eigen::Vector3d v_out = p.state.v_m_s + p.state.r_eb * w_eb.cross(lever);
+  nav_export::set_from_ecef(p_out, v_out, p.state.r_eb, &s);
   s.since_gnss_s = p.since_gnss_s;
   const auto age_ns = static_cast<std::int64_t>(std::llround(p.snapshot_age_s * 1e9));
   counters_.max_snapshot_age_ns = std::max(counters_.max_snapshot_age_ns, age_ns);

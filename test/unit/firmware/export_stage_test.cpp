@@ -178,6 +178,43 @@ TEST(ExportStage, GivenTheCarThenEveryRecordDecodesAndEqualsTheEstimatorAtItsSam
               worst_yaw_deg);
 }
 
+TEST(ExportStage, GivenTheAntennaAsOutputPointThenPositionAndVelocityAreTheAntennas) {
+  ExportConfig config;
+  config.output_lever_arm_body_m = {kLever(0), kLever(1), kLever(2)};
+  Rig rig(config);
+  int compared = 0;
+  double worst_p = 0.0, worst_v = 0.0, worst_v_imu = 0.0;
+  for (int n = 0; n < 4500; ++n) {
+    rig.step();
+    ins::LcOutput o;
+    if (!rig.lc->latest(&o) || o.t.ns() < at_s(35.0).ns())
+      continue;
+    const nav_export::NavExportState& r = rig.stage->last_state();
+    const Eigen::Vector3d p =
+        geodetic_to_ecef(Geodetic{r.lat_deg * kDegToRad, r.lon_deg * kDegToRad, r.height_m});
+    worst_p = std::max(worst_p, (p - o.antenna_position_ecef_m).norm());
+    // Against the antenna's true velocity (the GNSS fixes' noise-free truth).
+    const ins::GnssFix truth = fix_at(rig.traj, static_cast<double>(o.t.ns()) * 1e-9);
+    nav_export::NavExportState want, imu;
+    nav_export::set_from_ecef(truth.position_ecef_m, truth.velocity_ecef_m_s, o.state.r_eb, &want);
+    nav_export::set_from_ecef(o.state.p_m, o.state.v_m_s, o.state.r_eb, &imu);
+    for (std::size_t i = 0; i < 3; ++i) {
+      worst_v = std::max(worst_v, std::abs(r.vel_ned_m_s[i] - want.vel_ned_m_s[i]));
+      worst_v_imu = std::max(worst_v_imu, std::abs(imu.vel_ned_m_s[i] - want.vel_ned_m_s[i]));
+    }
+    ++compared;
+  }
+  EXPECT_GT(compared, 900);
+  EXPECT_LT(worst_p, 1e-7);
+  EXPECT_LT(worst_v, 0.002);  // the estimate's own error, noise-free sensors
+  // The lever-arm term matters: the IMU's velocity is further off the antenna's.
+  EXPECT_GT(worst_v_imu, 2.0 * worst_v);
+  std::printf(
+      "antenna: %d samples, position %.3g m from the estimator's, velocity %.3g m/s "
+      "from the truth (IMU velocity %.3g m/s)\n",
+      compared, worst_p, worst_v, worst_v_imu);
+}
+
 TEST(ExportStage, GivenRatesThenNmeaAndCanComeAtTheirRatesAndDecode) {
   ExportConfig config;
   config.nmea_rate_hz = 10.0;

@@ -56,7 +56,7 @@ struct ExportConfig {
   nav_export::CanLayout can;         // ids base .. base + 5 (0x300)
   nav_export::NmeaExportOptions nmea;
   // From the IMU to the output point, body frame (m): the record, NMEA and
-  // CAN give the position of that point.
+  // CAN give the position and velocity of that point.
   std::array<double, 3> output_lever_arm_body_m{};
   // Board device names the firmware opens for the sinks.
   std::string record_sink = "export_uart";
