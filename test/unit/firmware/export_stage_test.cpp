@@ -101,6 +101,7 @@ struct Rig {
   std::unique_ptr<hal::CanBus> rx = bus.open_endpoint();
   std::unique_ptr<ExportStage> stage;
   int k = 0;
+  bool publish = true;  // the estimator hands its snapshots over
 
   explicit Rig(ExportConfig config = {}) {
     ins::LcConfig lcc;
@@ -123,7 +124,7 @@ struct Rig {
       ASSERT_TRUE(lc->add_gnss(fix_at(traj, k * 0.01)).ok());
     }
     ins::LcSnapshot snap;
-    if (lc->snapshot(&snap))
+    if (publish && lc->snapshot(&snap))
       handover.publish(snap);
     ASSERT_TRUE(ring.try_push(s));
     ASSERT_TRUE(clock.advance_to(s.t.ns() + 500'000).ok());
@@ -324,6 +325,33 @@ TEST(ExportStage, GivenFailingSinksAndNoGpsTimeThenErrorsAreCountedAndExportGoes
   bad.can.id_base = 0x7fb;
   EXPECT_FALSE(
       ExportStage::create(bad, rig.ring, rig.ready, nullptr, rig.handover, rig.clock, {}).ok());
+}
+
+TEST(ExportStage, GivenAnEstimatorThatStallsThenSamplesAreCountedStaleAndTheNextSnapshotTakesOver) {
+  Rig rig;
+  for (int n = 0; n < 4000; ++n)
+    rig.step();
+  ASSERT_EQ(rig.stage->counters().stale_samples, 0u);
+  const std::uint64_t records = rig.stage->counters().records;
+  rig.publish = false;  // 2 s without a snapshot: the export carries on from the old base
+  for (int n = 0; n < 200; ++n)
+    rig.step();
+  const ExportCounters& c = rig.stage->counters();
+  EXPECT_EQ(c.records - records, 200u);
+  EXPECT_GT(c.stale_samples, 100u);
+  EXPECT_GT(c.max_snapshot_age_ns, 1'900'000'000);
+  const std::uint64_t stale = c.stale_samples;
+  rig.publish = true;
+  for (int n = 0; n < 10; ++n)
+    rig.step();
+  EXPECT_EQ(rig.stage->counters().stale_samples, stale);  // a fresh base again
+  EXPECT_EQ(rig.stage->counters().snapshots_refused, 0u);
+  ins::LcOutput o;
+  ASSERT_TRUE(rig.lc->latest(&o));
+  const nav_export::NavExportState& r = rig.stage->last_state();
+  const Eigen::Vector3d p =
+      geodetic_to_ecef(Geodetic{r.lat_deg * kDegToRad, r.lon_deg * kDegToRad, r.height_m});
+  EXPECT_LT((p - o.state.p_m).norm(), 1e-7);
 }
 
 TEST(ExportStage, GivenTheSimulatedUartAsRecordSinkThenItsBytesAreTheRecordsInOrder) {
