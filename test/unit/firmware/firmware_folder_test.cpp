@@ -102,6 +102,42 @@ RunResult run_to_end(const FirmwareConfig& cfg) {
   return {(*fw)->report(), (*fw)->solutions()};
 }
 
+struct SppComparison {
+  std::uint64_t solved = 0;
+  std::uint64_t reference = 0;
+  double worst_m = 0.0;
+};
+
+// gici-pos SPP (`pos_args`) on the same files against the firmware's epochs.
+SppComparison compare_with_gici_pos(const RunResult& r, const fs::path& dir,
+                                    const std::string& pos_args, const std::string& files) {
+  SppComparison c;
+  const fs::path pos = dir / "spp.pos";
+  EXPECT_EQ(run_command(kGiciPos + " --mode spp --smoothing 0 --coordinates xyz " + pos_args +
+                        " -o " + pos.string() + " " + files),
+            0);
+  auto file = solution::read_pos_file(pos.string());
+  EXPECT_TRUE(file.ok()) << (file.ok() ? "" : file.error().message());
+  if (!file.ok())
+    return c;
+  std::map<std::int64_t, Eigen::Vector3d> reference;
+  for (const NavSolution& s : file->solutions)
+    reference[s.time.ns()] = s.position_ecef_m;
+  c.reference = reference.size();
+  for (const EpochSolution& s : r.solutions) {
+    const auto it = reference.find(s.time.ns());
+    if (s.status != gnss::SppStatus::kOk) {
+      EXPECT_TRUE(it == reference.end()) << "gici-pos solved an epoch the firmware did not";
+      continue;
+    }
+    ++c.solved;
+    EXPECT_TRUE(it != reference.end()) << "epoch " << s.time.ns() << " only in the firmware";
+    if (it != reference.end())
+      c.worst_m = std::max(c.worst_m, (s.position_ecef_m - it->second).norm());
+  }
+  return c;
+}
+
 // The estimator thread's SPP on the RINEX -> OEM4 -> decoder path gives the
 // positions gici-pos computes from the RINEX files directly (same solver
 // configuration: GPS, GLONASS, Galileo, BeiDou, 15 deg, L1, no smoothing).
@@ -117,34 +153,38 @@ TEST(FirmwareFolder, GivenTheKamakuraRoverThenSppOnTheEstimatorThreadMatchesGici
   EXPECT_GT(r.report.spp.solved, 350u);
   EXPECT_EQ(r.report.spp.solved + r.report.spp.failed, 360u);
   ASSERT_EQ(r.solutions.size(), 360u);
+  const SppComparison c =
+      compare_with_gici_pos(r, dir, "", kKamakura + "/SEPT265G.21O " + kKamakura + "/SEPT2650.21P");
+  EXPECT_EQ(c.solved, c.reference);
+  EXPECT_LT(c.worst_m, 1e-3) << "largest firmware - gici-pos difference";
+  std::printf(
+      "firmware SPP (kamakura): %llu epochs solved, largest difference to gici-pos %.2e m\n",
+      static_cast<unsigned long long>(c.solved), c.worst_m);
+  fs::remove_all(dir);
+}
 
-  const fs::path pos = dir / "spp.pos";
-  ASSERT_EQ(
-      run_command(kGiciPos + " --mode spp --smoothing 0 --coordinates xyz -o " + pos.string() +
-                  " " + kKamakura + "/SEPT265G.21O " + kKamakura + "/SEPT2650.21P"),
-      0);
-  auto file = solution::read_pos_file(pos.string());
-  ASSERT_TRUE(file.ok()) << file.error().message();
-  std::map<std::int64_t, Eigen::Vector3d> reference;
-  for (const NavSolution& s : file->solutions)
-    reference[s.time.ns()] = s.position_ecef_m;
-  std::uint64_t solved = 0;
-  double worst_m = 0.0;
-  for (const EpochSolution& s : r.solutions) {
-    if (s.status != gnss::SppStatus::kOk) {
-      EXPECT_EQ(reference.count(s.time.ns()), 0u)
-          << "gici-pos solved an epoch the firmware did not";
-      continue;
-    }
-    ++solved;
-    const auto it = reference.find(s.time.ns());
-    ASSERT_NE(it, reference.end()) << "epoch " << s.time.ns() << " only in the firmware";
-    worst_m = std::max(worst_m, (s.position_ecef_m - it->second).norm());
-  }
-  EXPECT_EQ(solved, reference.size());
-  EXPECT_LT(worst_m, 1e-3) << "largest firmware - gici-pos difference";
-  std::printf("firmware SPP: %llu epochs solved, largest difference to gici-pos %.2e m\n",
-              static_cast<unsigned long long>(solved), worst_m);
+// NYA1 (24 h, CRINEX + gzip): its Galileo and BeiDou signals are tracked in
+// codes (C1X, C5X, C2X, ...) that have no RANGE signal type, so they do not
+// reach the firmware and its SPP is GPS-only; it equals gici-pos GPS-only.
+TEST(FirmwareFolder, GivenNya1ThenSppOnTheEstimatorThreadMatchesGiciPosGpsOnlyToAMillimetre) {
+  const std::string d =
+      std::string(GICI_SHARED_DATA_DIR) + "/spp-nya1/NYA100NOR_S_20241240000_01D_";
+  if (!fs::exists(d + "30S_MO.crx.gz"))
+    GTEST_SKIP() << "real data folder absent: " << GICI_SHARED_DATA_DIR << "/spp-nya1 not found";
+  const fs::path dir = temp_dir("nya1");
+  std::ofstream(dir / "replay.yaml") << "obs: " << d << "30S_MO.crx.gz\nnav: [" << d
+                                     << "GN.rnx.gz, " << d << "EN.rnx.gz, " << d << "CN.rnx.gz]\n";
+  const RunResult r = run_to_end(folder_config(dir));
+  EXPECT_EQ(r.report.spp.epochs, 2880u);
+  ASSERT_EQ(r.solutions.size(), 2880u);
+  const SppComparison c = compare_with_gici_pos(
+      r, dir, "--systems G",
+      d + "30S_MO.crx.gz " + d + "GN.rnx.gz " + d + "EN.rnx.gz " + d + "CN.rnx.gz");
+  EXPECT_EQ(c.solved, c.reference);
+  EXPECT_GT(c.solved, 2800u);
+  EXPECT_LT(c.worst_m, 1e-3) << "largest firmware - gici-pos difference";
+  std::printf("firmware SPP (nya1): %llu epochs solved, largest difference to gici-pos %.2e m\n",
+              static_cast<unsigned long long>(c.solved), c.worst_m);
   fs::remove_all(dir);
 }
 
