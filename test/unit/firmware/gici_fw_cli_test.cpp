@@ -171,4 +171,27 @@ TEST(GiciFwCli, SigintStopsCleanlyWithAReport) {
   expect_clean_stop_on(SIGINT, "SIGINT");
 }
 
+// SIGTERM during a real-time replay of a recording folder (receiver, IMU and
+// estimator threads running) ends the run with exit 0 and the full report.
+TEST(GiciFwCli, SigtermDuringAFolderReplayWithAnImuStopsCleanly) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("gici_fw_cli_sim_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const std::string sim = std::string(GICI_BINARY_DIR) + "/tools/sim/gici-sim";
+  ASSERT_EQ(std::system((sim + " --seed 2 -o " + dir.string() + " > /dev/null 2>&1").c_str()), 0)
+      << sim;
+  Child child({"--replay", dir.string(), "--speed", "1"});
+  ASSERT_TRUE(child.spawned());
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  child.signal(SIGTERM);
+  const Outcome o = child.wait();
+  EXPECT_EQ(o.signal, 0) << "killed by signal " << o.signal;
+  EXPECT_EQ(o.exit_code, 0) << o.err;
+  EXPECT_NE(o.out.find("ended by: SIGTERM"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("IMU (BMI088 FIFO): "), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("SPP: "), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("bmi088 driver: state running"), std::string::npos) << o.out;
+  fs::remove_all(dir);
+}
+
 }  // namespace
