@@ -15,3 +15,5 @@ target_link_libraries(gici_estimator_graph PUBLIC Ceres::ceres)
 target_link_libraries(gici_estimator_gnss PUBLIC gici_estimator_graph)
 # The IMU factor (estimator/ins) is a residual block of the graph core.
 target_link_libraries(gici_estimator_ins PUBLIC gici_estimator_graph)
+# RTK tight coupling (estimator/ins rtk_ins) is a motion model of the RTK solver.
+target_link_libraries(gici_estimator_ins PUBLIC gici_estimator_gnss)

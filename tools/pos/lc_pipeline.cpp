@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 
 #include "gici/core/constants.hpp"
 #include "gici/core/geodesy.hpp"
@@ -42,6 +43,87 @@ bool in_outage(const std::vector<std::pair<double, double>>& outages, double t) 
       return true;
   }
   return false;
+}
+
+// --mode rtk-tc: the RTK pipeline with the INS as its motion model.
+Result<LcSummary> run_rtk_tc(const LcOptions& options, std::vector<ImuSample>& imu,
+                             bool counter_stamped, Clock::time_point start, LcSummary& summary) {
+  if (!options.imu_time_offset_s && counter_stamped)
+    return make_error(Errc::kInvalidArgument,
+                      "{}: --mode rtk-tc needs --imu-time-offset for a counter-stamped IMU log",
+                      options.imu);
+  summary.time_offset_s = options.imu_time_offset_s.value_or(0.0);
+  const auto shift = Duration::from_seconds(summary.time_offset_s);
+  for (ImuSample& s : imu)
+    s.t += shift;
+  summary.read_s = seconds_since(start);
+
+  ins::RtkInsConfig ic;
+  ic.preintegration.noise = options.lc.preintegration.noise;
+  ic.lever_arm_body_m = options.lc.lever_arm_body_m;
+  ic.alignment = options.lc.alignment;
+  ic.static_alignment_s = options.lc.static_alignment_s;
+  ic.heading_min_speed_m_s = options.lc.heading_min_speed_m_s;
+  ic.non_holonomic = options.lc.non_holonomic;
+  ic.nhc_lateral_sigma_m_s = options.lc.nhc_lateral_sigma_m_s;
+  ic.nhc_vertical_sigma_m_s = options.lc.nhc_vertical_sigma_m_s;
+  auto created = ins::RtkInsMotion::create(ic);
+  if (!created)
+    return created.error();
+  ins::RtkInsMotion& motion = **created;
+
+  PosOptions rtk = options.spp;
+  rtk.mode = Mode::kRtk;
+  rtk.output = options.output;
+  rtk.rtk_motion = &motion;
+  std::size_t next_imu = 0;
+  rtk.before_rtk_epoch = [&](GpsTime t) -> Status {
+    for (; next_imu < imu.size() && imu[next_imu].t <= board(t); ++next_imu)
+      (void)motion.add_imu(imu[next_imu]);  // refusals are counted by the model
+    return Status::success();
+  };
+  rtk.after_rtk_epoch = [&](const gnss::RtkSolution& r) {
+    ins::RtkInsState s;
+    if (!r.ok() || !motion.newest(&s) || s.t != board(r.time))
+      return;
+    const Eigen::Matrix3d r_nb =
+        rotation_ecef_to_enu(ecef_to_geodetic(r.position_ecef_m)) * s.state.r_eb;
+    const Eigen::Quaterniond q(r_nb);
+    summary.attitude.emplace_back(r.time, Eigen::Vector4d(q.w(), q.x(), q.y(), q.z()));
+  };
+  const auto solve_start = Clock::now();
+  auto ran = pos::run(rtk);
+  if (!ran)
+    return ran.error();
+  summary.solve_s = seconds_since(solve_start);
+  summary.rtk = *ran;
+  summary.rtk_ins = motion.counters();
+  summary.imu_samples = imu.size();
+  summary.gnss_epochs = ran->epochs;
+  summary.solutions = ran->solutions;
+  summary.graph = ran->rtk_graph;
+  if (!options.tum.empty()) {
+    auto sol = solution::read_pos_file(options.output);
+    if (!sol)
+      return sol.error();
+    std::map<std::int64_t, Eigen::Vector4d> att;
+    for (const auto& [t, q] : summary.attitude)
+      att[t.ns()] = q;
+    std::vector<NavSolution> with_attitude;
+    for (NavSolution s : sol->solutions) {
+      const auto it = att.find(s.time.ns());
+      if (it == att.end())
+        continue;
+      s.attitude_quat_wxyz = it->second;
+      with_attitude.push_back(s);
+    }
+    solution::TumWriteOptions tum;
+    Status st = solution::write_tum_file(options.tum, with_attitude, tum);
+    if (!st.ok())
+      return st.error();
+  }
+  summary.total_s = seconds_since(start);
+  return summary;
 }
 
 }  // namespace
@@ -150,7 +232,9 @@ Result<LcSummary> run_lc(const LcOptions& options) {
   std::vector<NavSolution> gnss;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> raw_index;  // [begin, count) per epoch
   std::vector<ins::RawSatellite> raw_pool;
-  if (!tight) {
+  if (options.coupling == Coupling::kRtkTight) {
+    // The RTK pipeline reads the GNSS files itself (run_rtk_tc).
+  } else if (!tight) {
     auto gnss_file = solution::read_pos_file(options.gnss);
     if (!gnss_file)
       return gnss_file.error();
@@ -242,6 +326,8 @@ Result<LcSummary> run_lc(const LcOptions& options) {
     imu.push_back(s);
   }
   summary.imu_samples = imu.size();
+  if (options.coupling == Coupling::kRtkTight)
+    return run_rtk_tc(options, imu, !gps_stamped, start, summary);
   summary.gnss_epochs = gnss.size();
 
   // --- IMU time offset --------------------------------------------------------------------
@@ -465,7 +551,15 @@ std::string format_lc_summary(const LcSummary& s, const LcOptions& options) {
       "outliers, {} IMU-only states; alignment after {} retries\n",
       s.solutions, s.dead_reckoning, s.counters.gnss_used, s.counters.position_outliers,
       s.counters.velocity_outliers, s.counters.imu_only_states, s.counters.alignment_retries);
-  if (options.coupling == Coupling::kSppTight) {
+  if (options.coupling == Coupling::kRtkTight) {
+    out += fmt::format(
+        "RTK-TC: {} epochs, {} solutions ({} fixed, {} float); {} states joined by the INS, {} "
+        "epochs with too few DDs carried; INS {} samples, {} re-starts, alignment after {} "
+        "retries\n",
+        s.rtk.epochs, s.rtk.solutions, s.rtk.fixed, s.rtk.floated, s.rtk.rtk.motion_linked,
+        s.rtk.rtk.motion_bridged, s.rtk_ins.imu_samples, s.rtk_ins.restarts,
+        s.rtk_ins.alignment_retries);
+  } else if (options.coupling == Coupling::kSppTight) {
     out += fmt::format(
         "SPP: {} epochs, {} solved ({} without an SPP solution); SPP alone written to {}\n",
         s.spp.epochs, s.spp.solutions, s.epochs_without_spp, s.spp_output);

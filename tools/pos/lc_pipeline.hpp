@@ -36,13 +36,18 @@
 
 #include "gici/core/result.hpp"
 #include "gici/estimator/ins/loose_coupling.hpp"
+#include "gici/estimator/ins/rtk_ins.hpp"
 #include "gici/estimator/ins/time_offset.hpp"
 #include "gici/solution/pos_file.hpp"
 #include "pos_pipeline.hpp"
 
 namespace gici::pos {
 
-enum class Coupling : std::uint8_t { kLoose, kSppTight };
+// kRtkTight: --mode rtk-tc. The RTK pipeline (rover, base, navigation
+// files in options.spp.inputs; options.spp.rtk its settings) with the INS as
+// the RTK solver's motion model (estimator/ins rtk_ins.hpp): its .pos is the
+// output; --tum adds the INS attitude of every joined epoch.
+enum class Coupling : std::uint8_t { kLoose, kSppTight, kRtkTight };
 
 struct LcOptions {
   Coupling coupling = Coupling::kLoose;
@@ -93,6 +98,11 @@ struct LcSummary {
   RunSummary spp;
   std::string spp_output;
   std::uint64_t epochs_without_spp = 0;
+  // rtk-tc: the RTK run, the INS motion model's counters and the attitude of
+  // every joined epoch (GPST, body -> local ENU as w, x, y, z).
+  RunSummary rtk;
+  ins::RtkInsCounters rtk_ins;
+  std::vector<std::pair<GpsTime, Eigen::Vector4d>> attitude;
   graph::GraphCounters graph;
   double read_s = 0.0, solve_s = 0.0, total_s = 0.0;
 };

@@ -169,12 +169,12 @@ gici::Result<Eigen::Vector3d> parse_triplet(const std::string& text, const char*
 int run_lc_mode(const LcArgs& lc, const gici::pos::PosArgs& args,
                 const std::vector<std::string>& inputs) {
   gici::pos::LcOptions o;
-  const bool tight = args.mode == "spp-tc";
+  const bool tight = args.mode == "spp-tc" || args.mode == "rtk-tc";
   if (tight) {
     if (lc.imu.empty())
       return usage_error("--mode spp-tc needs --imu FILE");
     gici::pos::PosArgs spp_args = args;
-    spp_args.mode = "spp";
+    spp_args.mode = args.mode == "rtk-tc" ? "rtk" : "spp";
     auto spp = gici::pos::to_options(spp_args);
     if (!spp.ok())
       return usage_error(spp.error().message());
@@ -182,8 +182,9 @@ int run_lc_mode(const LcArgs& lc, const gici::pos::PosArgs& args,
     if (!inputs.empty())
       o.spp.inputs = inputs;
     if (o.spp.inputs.empty())
-      return usage_error("--mode spp-tc needs the observation and navigation files");
-    o.coupling = gici::pos::Coupling::kSppTight;
+      return usage_error("--mode " + args.mode + " needs the observation and navigation files");
+    o.coupling =
+        args.mode == "rtk-tc" ? gici::pos::Coupling::kRtkTight : gici::pos::Coupling::kSppTight;
     o.lc.tight_coupling = true;
   } else if (lc.imu.empty() || lc.gnss.empty()) {
     return usage_error("--mode lc needs --imu FILE and --gnss-solution FILE");
@@ -298,8 +299,9 @@ int main(int argc, char** argv) {
                  "ambiguity resolution against the base) or lc (GNSS/INS loose coupling of an "
                  "IMU log with a GNSS solution file; options below) or spp-tc (GNSS/INS tight "
                  "coupling of the IMU log with the pseudoranges and Dopplers of the observation "
-                 "files; the options of lc apply)")
-      ->check(CLI::IsMember({"spp", "rtd", "rtk", "lc", "spp-tc"}))
+                 "files; the options of lc apply) or rtk-tc (the rtk pipeline with the IMU as the "
+                 "RTK solver's motion model: DD code and phase on the INS states)")
+      ->check(CLI::IsMember({"spp", "rtd", "rtk", "lc", "spp-tc", "rtk-tc"}))
       ->capture_default_str();
   app.add_flag("--static", args.static_rover,
                "rtk: the rover does not move (static positioning); default kinematic");
@@ -381,7 +383,7 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
 
-  if (args.mode == "lc" || args.mode == "spp-tc")
+  if (args.mode == "lc" || args.mode == "spp-tc" || args.mode == "rtk-tc")
     return run_lc_mode(lc, args, inputs);
 
   auto options = gici::pos::to_options(args);

@@ -477,7 +477,7 @@ Result<RunSummary> run(const PosOptions& options) {
       GICI_RETURN_IF_ERROR(
           fill("base", base_reader->header().station.antenna_type, rtk_config.base_pco_enu_m));
     }
-    auto created = gnss::RtkSolver::create(rtk_config, states);
+    auto created = gnss::RtkSolver::create(rtk_config, states, options.rtk_motion);
     if (!created.ok())
       return created.error();
     rtk = std::move(*created);
@@ -544,10 +544,14 @@ Result<RunSummary> run(const PosOptions& options) {
           summary.first_epoch = epoch->time;
         const Eigen::Vector3d approx =
             sol.ok() ? sol.position_ecef_m : Eigen::Vector3d(summary.base_position);
+        if (options.before_rtk_epoch)
+          GICI_RETURN_IF_ERROR(options.before_rtk_epoch(epoch->time));
         auto r = rtk->update(*epoch, *base_epoch, summary.base_position, approx);
         if (!r.ok())
           return make_error(r.error().code(), "{}: epoch {:.1f}: {}", summary.rover,
                             static_cast<double>(epoch->time.ns()) * 1e-9, r.error().message());
+        if (options.after_rtk_epoch)
+          options.after_rtk_epoch(*r);
         const double epoch_s = seconds_since(t_solve);
         summary.solve_s += epoch_s;
         epoch_times.push_back(epoch_s);

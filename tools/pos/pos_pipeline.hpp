@@ -63,6 +63,13 @@ struct PosOptions {
                      const gnss::SppSolver& solver, const gnss::SatelliteStateSource& states,
                      const IonoUtcParams& iono)>
       on_spp_epoch;
+  // rtk: a motion model for the RTK solver (tight coupling with an INS,
+  // estimator/ins rtk_ins.hpp; null: constant velocity), a call before each
+  // rover epoch's update (to feed the model the IMU up to that time) and one
+  // after it with its solution (solved or not).
+  gnss::RtkMotion* rtk_motion = nullptr;
+  std::function<Status(GpsTime t)> before_rtk_epoch;
+  std::function<void(const gnss::RtkSolution& solution)> after_rtk_epoch;
 };
 
 enum class InputKind : std::uint8_t { kObservation, kNavigation };

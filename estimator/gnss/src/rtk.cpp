@@ -228,15 +228,17 @@ struct RtkSolver::Impl {
   SlipFlags base_flags;
   bool have_base_time = false;
   GpsTime base_time;
+  RtkMotion* motion = nullptr;
 
   Ambiguity& ambiguity(const Meas& m) {
     return ambiguities[static_cast<std::size_t>(sat_index(m.sat) * kRtkMaxFrequencies + m.slot)];
   }
 };
 
-RtkSolver::RtkSolver(const RtkConfig& config, const SatelliteStateSource& states)
+RtkSolver::RtkSolver(const RtkConfig& config, const SatelliteStateSource& states, RtkMotion* motion)
     : config_(config), impl_(std::make_unique<Impl>(config)) {
   impl_->states = &states;
+  impl_->motion = motion;
 }
 
 RtkSolver::~RtkSolver() = default;
@@ -246,23 +248,28 @@ const graph::Graph& RtkSolver::graph() const noexcept {
 }
 
 Result<std::unique_ptr<RtkSolver>> RtkSolver::create(const RtkConfig& config,
-                                                     const SatelliteStateSource& states) {
+                                                     const SatelliteStateSource& states,
+                                                     RtkMotion* motion) {
   if (config.window_size < 2 || config.window_size > 64)
     return make_error(Errc::kInvalidArgument, "rtk: window_size {} (2..64)", config.window_size);
   if (config.frequencies < 1 || config.frequencies > kRtkMaxFrequencies)
     return make_error(Errc::kInvalidArgument, "rtk: frequencies {} (1..{})", config.frequencies,
                       kRtkMaxFrequencies);
-  auto solver = std::unique_ptr<RtkSolver>(new RtkSolver(config, states));
+  auto solver = std::unique_ptr<RtkSolver>(new RtkSolver(config, states, motion));
+  const int motion_blocks = motion != nullptr ? motion->blocks_per_state() : 0;
+  const int motion_residuals = motion != nullptr ? motion->residuals_per_state() : 0;
   graph::GraphConfig g;
   g.window_size = config.window_size;
   g.max_satellites = kMaxSats;
   g.max_frequencies = kRtkMaxFrequencies;
-  g.max_blocks_per_state = 3;
+  g.max_blocks_per_state = 3 + motion_blocks;
   g.extra_blocks = 16;
   g.max_priors = 64;  // ambiguity marginalisations leave priors on stateless blocks too
   g.max_residuals = config.window_size * (2 * kMaxGroups + kMaxSats + 4) +
-                    4 * kMaxSats * kRtkMaxFrequencies + 2 * kMaxSats + 16;
-  g.max_marginal_dimension = 7 * (config.window_size + 1) + kMaxSats * kRtkMaxFrequencies + 16;
+                    4 * kMaxSats * kRtkMaxFrequencies + 2 * kMaxSats + 16 +
+                    (config.window_size + 2) * motion_residuals;
+  g.max_marginal_dimension =
+      (7 + 16 * motion_blocks) * (config.window_size + 1) + kMaxSats * kRtkMaxFrequencies + 16;
   g.max_residual_size = kMaxDdGroupSize;
   g.max_blocks_per_residual = kMaxDdGroupSize + 1;
   g.max_iterations = config.max_iterations;
@@ -305,6 +312,12 @@ Result<RtkSolution> RtkSolver::update(const ObsEpoch& rover, const ObsEpoch& bas
     p0 = p + dt * v;
     v0 = v;
     drift0 = g.values(last.drift)[0];
+    Eigen::Vector3d pm, vm;
+    if (im.motion != nullptr &&
+        im.motion->predict(g, BoardTime::from_ns(rover.time.ns()), &pm, &vm)) {
+      p0 = pm;
+      v0 = vm;
+    }
     if ((p0 - approx_position).norm() > 100.0)
       p0 = approx_position;  // the window has drifted away from the code solution
   }
@@ -470,22 +483,36 @@ Result<RtkSolution> RtkSolver::update(const ObsEpoch& rover, const ObsEpoch& bas
         add_prior(es.v, 3, zero3,
                   config_.kinematic ? config_.initial_velocity_sigma_m_s : kStaticVelocitySigma));
     GICI_RETURN_IF_ERROR(add_prior(es.drift, 1, zero3, config_.initial_drift_sigma_m_s));
+  }
+  bool motion_linked = false;
+  if (im.motion != nullptr && im.have_previous && !im.epochs.empty()) {
+    auto linked = im.motion->link(g, es.state, bt, es.p, es.v);
+    if (!linked.ok())
+      return linked.error();
+    motion_linked = *linked;
+    if (motion_linked)
+      ++counters_.motion_linked;
+  }
+  if (!im.have_previous || im.epochs.empty()) {
+    // First state: priors above.
   } else {
     const EpochState& last = im.epochs.back();
-    auto* cv = im.cv_pool.acquire();
-    if (cv == nullptr)
+    auto* cv = motion_linked ? nullptr : im.cv_pool.acquire();
+    if (cv == nullptr && !motion_linked)
       return make_error(Errc::kOverflow, "rtk: process factor pool exhausted");
-    const Eigen::Matrix3d r_enu = rotation_ecef_to_enu(rover_geo);
-    Eigen::Matrix3d psd_enu = Eigen::Matrix3d::Zero();
-    const double scale = config_.kinematic ? 1.0 : kStaticPsdScale;
-    psd_enu(0, 0) = psd_enu(1, 1) = scale * config_.accel_psd_horizontal_m2_s3;
-    psd_enu(2, 2) = scale * config_.accel_psd_vertical_m2_s3;
-    GICI_RETURN_IF_ERROR(cv->set(dt, r_enu.transpose() * psd_enu * r_enu));
-    const BlockId blocks[4] = {last.p, last.v, es.p, es.v};
-    auto r = g.add_residual(cv, nullptr, blocks, &im.cv_pool);
-    if (!r.ok()) {
-      im.cv_pool.release(cv);
-      return r.error();
+    if (cv != nullptr) {
+      const Eigen::Matrix3d r_enu = rotation_ecef_to_enu(rover_geo);
+      Eigen::Matrix3d psd_enu = Eigen::Matrix3d::Zero();
+      const double scale = config_.kinematic ? 1.0 : kStaticPsdScale;
+      psd_enu(0, 0) = psd_enu(1, 1) = scale * config_.accel_psd_horizontal_m2_s3;
+      psd_enu(2, 2) = scale * config_.accel_psd_vertical_m2_s3;
+      GICI_RETURN_IF_ERROR(cv->set(dt, r_enu.transpose() * psd_enu * r_enu));
+      const BlockId blocks[4] = {last.p, last.v, es.p, es.v};
+      auto r = g.add_residual(cv, nullptr, blocks, &im.cv_pool);
+      if (!r.ok()) {
+        im.cv_pool.release(cv);
+        return r.error();
+      }
     }
     auto* drift = im.between_pool.acquire();
     if (drift == nullptr)
@@ -682,8 +709,21 @@ Result<RtkSolution> RtkSolver::update(const ObsEpoch& rover, const ObsEpoch& bas
       if (dd_code < 4) {
         ++counters_.too_few;
         im.have_previous = true;
+        if (motion_linked) {
+          // The INS carries the state: solve with what there is, give float.
+          const graph::SolveReport report = g.solve();
+          sol.solve_time_s += report.solve_time_s;
+          GICI_RETURN_IF_ERROR(im.motion->solved(g, es.state, es.p, es.v));
+          ++counters_.motion_bridged;
+          ++counters_.float_epochs;
+          im.previous_time = rover.time;
+          sol.status = RtkStatus::kFloat;
+          sol.position_ecef_m = Eigen::Map<const Eigen::Vector3d>(g.values(es.p));
+          sol.float_position_ecef_m = sol.position_ecef_m;
+          sol.velocity_ecef_m_s = Eigen::Map<const Eigen::Vector3d>(g.values(es.v));
+        }
         sol.epoch_time_s = seconds_since(t_start);
-        return sol;  // kNone: the state stays, held by the process model
+        return sol;  // kNone without a motion model: the state stays, held by the process model
       }
       const graph::SolveReport report = g.solve();
       sol.solve_time_s += report.solve_time_s;
@@ -757,6 +797,8 @@ Result<RtkSolution> RtkSolver::update(const ObsEpoch& rover, const ObsEpoch& bas
   im.have_previous = true;
   im.previous_time = rover.time;
 
+  if (im.motion != nullptr)
+    GICI_RETURN_IF_ERROR(im.motion->solved(g, es.state, es.p, es.v));
   sol.status = RtkStatus::kFloat;
   sol.position_ecef_m = Eigen::Map<const Eigen::Vector3d>(g.values(es.p));
   sol.float_position_ecef_m = sol.position_ecef_m;

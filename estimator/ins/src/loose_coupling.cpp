@@ -20,54 +20,12 @@
 namespace gici::ins {
 namespace {
 
-constexpr double kSplitTolerance_s = 1e-9;
+constexpr double kSplitTolerance_s = kPreintegrationSplitTolerance_s;
 // Longest piece a long IMU step (a gap) is integrated in.
 constexpr double kMaxStep_s = 0.05;
 
 Eigen::Vector3d to_vector(const std::array<double, 3>& a) noexcept {
   return {a[0], a[1], a[2]};
-}
-
-// Integrates the steps of `src` covering its first `duration` seconds into
-// `head` and the rest into `tail` (either may be null), both linearised at
-// `bias`; the step straddling the cut is split in two. Returns the gyro
-// reading of the step at the cut.
-Eigen::Vector3d split_steps(const Preintegration& src, double duration, const ImuBias& bias,
-                            Preintegration* head, Preintegration* tail) noexcept {
-  if (head != nullptr)
-    head->reset(bias);
-  if (tail != nullptr)
-    tail->reset(bias);
-  Eigen::Vector3d cut_gyro = Eigen::Vector3d::Zero();
-  bool have_cut = false;
-  double acc = 0.0;
-  for (const Preintegration::Step& s : src.steps()) {
-    const double end = acc + s.dt;
-    if (end <= duration + kSplitTolerance_s) {
-      if (head != nullptr)
-        (void)head->add(s.dt, s.accel, s.gyro);
-      if (!have_cut && end >= duration - kSplitTolerance_s) {
-        cut_gyro = s.gyro;
-        have_cut = true;
-      }
-    } else if (acc < duration - kSplitTolerance_s) {
-      if (head != nullptr)
-        (void)head->add(duration - acc, s.accel, s.gyro);
-      if (tail != nullptr)
-        (void)tail->add(end - duration, s.accel, s.gyro);
-      cut_gyro = s.gyro;
-      have_cut = true;
-    } else {
-      if (tail != nullptr)
-        (void)tail->add(s.dt, s.accel, s.gyro);
-      if (!have_cut) {
-        cut_gyro = s.gyro;
-        have_cut = true;
-      }
-    }
-    acc = end;
-  }
-  return cut_gyro;
 }
 
 graph::SqrtInformation diagonal_sqrt_information(std::initializer_list<double> sigmas) {
@@ -542,7 +500,7 @@ struct LcEstimator::Impl {
   // pending interval) when the interval grows long.
   void fold_attitude(BoardTime cut) noexcept {
     const double dt = (cut - pending_start).to_seconds();
-    split_steps(pending, dt, aligned_bias, &head, &tail);
+    split_preintegration(pending, dt, aligned_bias, &head, &tail);
     attitude = earth_rotation_over(head.duration_s()).transpose() * attitude * head.delta_r();
     pending_start = cut;
     pending.reset(aligned_bias);
@@ -741,7 +699,8 @@ struct LcEstimator::Impl {
     NavState sa;
     ImuBias ba;
     read_state(a, &sa, &ba);
-    const Eigen::Vector3d gyro = split_steps(interval, (fix.t - ta).to_seconds(), ba, &head, &tail);
+    const Eigen::Vector3d gyro =
+        split_preintegration(interval, (fix.t - ta).to_seconds(), ba, &head, &tail);
     if (head.sample_count() == 0 || tail.sample_count() == 0)
       return refuse("falls at the edge of an IMU interval");
     Status s = graph->remove_residual(slot(b).imu_in);
@@ -827,7 +786,7 @@ struct LcEstimator::Impl {
       return Status::success();
     // Attitude at the epoch.
     const double dt = (fix.t - pending_start).to_seconds();
-    const Eigen::Vector3d gyro = split_steps(pending, dt, aligned_bias, &head, &tail);
+    const Eigen::Vector3d gyro = split_preintegration(pending, dt, aligned_bias, &head, &tail);
     const Eigen::Matrix3d r_eb =
         earth_rotation_over(head.duration_s()).transpose() * attitude * head.delta_r();
     const Eigen::Vector3d forward = c_ne * r_eb.col(0);
@@ -1024,7 +983,7 @@ struct LcEstimator::Impl {
   Status add_imu_only_state(BoardTime cut) {
     const double dt = (cut - pending_start).to_seconds();
     const ImuBias bias = pending.linearisation_bias();
-    (void)split_steps(pending, dt, bias, &head, &tail);
+    (void)split_preintegration(pending, dt, bias, &head, &tail);
     if (head.sample_count() == 0)
       return Status::success();
     Status s = append_from(head, cut);
@@ -1046,7 +1005,7 @@ struct LcEstimator::Impl {
   Status add_gnss_state(const GnssFix& fix) {
     const double dt = (fix.t - pending_start).to_seconds();
     const ImuBias bias = pending.linearisation_bias();
-    const Eigen::Vector3d gyro = split_steps(pending, dt, bias, &head, &tail);
+    const Eigen::Vector3d gyro = split_preintegration(pending, dt, bias, &head, &tail);
     if (head.sample_count() == 0)
       return make_error(Errc::kOutOfRange, "LC: GNSS epoch at {:.3f} s has no IMU interval",
                         fix.t.since_epoch().to_seconds());
@@ -1085,7 +1044,7 @@ struct LcEstimator::Impl {
     NavState sn;
     ImuBias bn;
     read_state(newest, &sn, &bn);
-    split_steps(pending, 0.0, bn, nullptr, &tail);
+    split_preintegration(pending, 0.0, bn, nullptr, &tail);
     pending.reset(bn);
     for (const Preintegration::Step& st : tail.steps())
       (void)pending.add(st.dt, st.accel, st.gyro);
@@ -1167,7 +1126,7 @@ struct LcEstimator::Impl {
     read_state(newest, &s, &b);
     const double dt = (t - t0).to_seconds();
     if (dt > kSplitTolerance_s) {
-      split_steps(pending, dt, pending.linearisation_bias(), &scratch, nullptr);
+      split_preintegration(pending, dt, pending.linearisation_bias(), &scratch, nullptr);
       s = scratch.predict(s, b);
     }
     out->t = t;

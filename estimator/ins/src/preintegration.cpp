@@ -297,4 +297,47 @@ Vector15 imu_residual(const Increments& inc, const NavState& i, const ImuBias& b
   return r;
 }
 
+// Integrates the steps of `src` covering its first `duration` seconds into
+// `head` and the rest into `tail` (either may be null), both linearised at
+// `bias`; the step straddling the cut is split in two. Returns the gyro
+// reading of the step at the cut.
+Eigen::Vector3d split_preintegration(const Preintegration& src, double duration,
+                                     const ImuBias& bias, Preintegration* head,
+                                     Preintegration* tail) noexcept {
+  if (head != nullptr)
+    head->reset(bias);
+  if (tail != nullptr)
+    tail->reset(bias);
+  Eigen::Vector3d cut_gyro = Eigen::Vector3d::Zero();
+  bool have_cut = false;
+  double acc = 0.0;
+  for (const Preintegration::Step& s : src.steps()) {
+    const double end = acc + s.dt;
+    if (end <= duration + kPreintegrationSplitTolerance_s) {
+      if (head != nullptr)
+        (void)head->add(s.dt, s.accel, s.gyro);
+      if (!have_cut && end >= duration - kPreintegrationSplitTolerance_s) {
+        cut_gyro = s.gyro;
+        have_cut = true;
+      }
+    } else if (acc < duration - kPreintegrationSplitTolerance_s) {
+      if (head != nullptr)
+        (void)head->add(duration - acc, s.accel, s.gyro);
+      if (tail != nullptr)
+        (void)tail->add(end - duration, s.accel, s.gyro);
+      cut_gyro = s.gyro;
+      have_cut = true;
+    } else {
+      if (tail != nullptr)
+        (void)tail->add(s.dt, s.accel, s.gyro);
+      if (!have_cut) {
+        cut_gyro = s.gyro;
+        have_cut = true;
+      }
+    }
+    acc = end;
+  }
+  return cut_gyro;
+}
+
 }  // namespace gici::ins

@@ -209,4 +209,75 @@ bool ClockFactor::Evaluate(double const* const* parameters, double* residuals,
   return true;
 }
 
+// --- Antenna link ------------------------------------------------------------------------------
+
+AntennaLinkFactor::AntennaLinkFactor() {
+  set_num_residuals(6);
+  *mutable_parameter_block_sizes() = {3, 4, 9, 3, 3};
+}
+
+Status AntennaLinkFactor::set(const Eigen::Vector3d& lever_arm_body_m,
+                              const Eigen::Vector3d& gyro_rad_s, double sigma_position_m,
+                              double sigma_velocity_m_s) noexcept {
+  if (!finite(lever_arm_body_m) || !finite(gyro_rad_s))
+    return make_error(Errc::kInvalidArgument, "antenna link factor: non-finite input");
+  if (!(sigma_position_m > 0.0) || !(sigma_velocity_m_s > 0.0))
+    return make_error(Errc::kInvalidArgument, "antenna link factor: sigmas {} m, {} m/s",
+                      sigma_position_m, sigma_velocity_m_s);
+  lever_ = lever_arm_body_m;
+  gyro_ = gyro_rad_s;
+  wp_ = 1.0 / sigma_position_m;
+  wv_ = 1.0 / sigma_velocity_m_s;
+  return {};
+}
+
+bool AntennaLinkFactor::Evaluate(double const* const* parameters, double* residuals,
+                                 double** jacobians) const {
+  const Eigen::Map<const Eigen::Vector3d> p(parameters[0]);
+  const Eigen::Matrix3d r = rotation_of(parameters[1]);
+  const Eigen::Map<const Eigen::Vector3d> v(parameters[2]);
+  const Eigen::Map<const Eigen::Vector3d> bg(parameters[2] + 3);
+  const Eigen::Map<const Eigen::Vector3d> pa(parameters[3]);
+  const Eigen::Map<const Eigen::Vector3d> va(parameters[4]);
+  const Eigen::Vector3d w_ie = earth_rotation_ecef();
+  const Eigen::Vector3d arm = r * lever_;
+  const Eigen::Vector3d rot_term = r * (gyro_ - bg).cross(lever_);
+  Eigen::Map<Eigen::Vector3d> ep(residuals), ev(residuals + 3);
+  ep = wp_ * (p + arm - pa);
+  ev = wv_ * (v + rot_term - w_ie.cross(arm) - va);
+  if (jacobians == nullptr)
+    return true;
+  using RowMajor6x3 = Eigen::Matrix<double, 6, 3, Eigen::RowMajor>;
+  if (jacobians[0] != nullptr) {
+    Eigen::Map<RowMajor6x3> j(jacobians[0]);
+    j.setZero();
+    j.topRows<3>() = wp_ * Eigen::Matrix3d::Identity();
+  }
+  if (jacobians[1] != nullptr) {
+    Eigen::Matrix<double, 6, 3, Eigen::RowMajor> d_theta;
+    d_theta.topRows<3>() = -wp_ * skew(arm);
+    d_theta.bottomRows<3>() = wv_ * (-skew(rot_term) + skew(w_ie) * skew(arm));
+    const Eigen::Matrix<double, 6, 3, Eigen::RowMajor> tangent = 2.0 * d_theta;
+    graph::tangent_to_ambient(graph::BlockKind::kQuaternion, 4, parameters[1], 6, tangent.data(),
+                              jacobians[1]);
+  }
+  if (jacobians[2] != nullptr) {
+    Eigen::Map<Eigen::Matrix<double, 6, 9, Eigen::RowMajor>> j(jacobians[2]);
+    j.setZero();
+    j.block<3, 3>(3, 0) = wv_ * Eigen::Matrix3d::Identity();
+    j.block<3, 3>(3, 3) = wv_ * r * skew(lever_);
+  }
+  if (jacobians[3] != nullptr) {
+    Eigen::Map<RowMajor6x3> j(jacobians[3]);
+    j.setZero();
+    j.topRows<3>() = -wp_ * Eigen::Matrix3d::Identity();
+  }
+  if (jacobians[4] != nullptr) {
+    Eigen::Map<RowMajor6x3> j(jacobians[4]);
+    j.setZero();
+    j.bottomRows<3>() = -wv_ * Eigen::Matrix3d::Identity();
+  }
+  return true;
+}
+
 }  // namespace gici::ins

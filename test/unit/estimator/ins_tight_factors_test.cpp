@@ -142,6 +142,35 @@ TEST(TightFactors, GivenAnOffsetStateThenAnalyticJacobiansMatchCentralDifference
   EXPECT_LT(cc.max_abs_error, 1e-8 * cc.max_abs_value) << cc.max_abs_error;
 }
 
+TEST(TightFactors, GivenTheAntennaLinkThenExactBlocksGiveZeroAndJacobiansMatch) {
+  const Trajectory traj(true);
+  const Truth s = traj.at(9.0);
+  const Packed x = packed(nav(s), ImuBias{});
+  AntennaLinkFactor link;
+  ASSERT_TRUE(link.set(kLever, s.gyro, 0.001, 0.01).ok());
+  const Eigen::Vector3d pa = antenna_position(s), va = antenna_velocity(s);
+  const double* params[5] = {x.p.data(), x.q.data(), x.sb.data(), pa.data(), va.data()};
+  std::array<double, 6> e{};
+  ASSERT_TRUE(link.Evaluate(params, e.data(), nullptr));
+  for (double v : e)
+    EXPECT_NEAR(v, 0.0, 1e-6);  // 1 nm and 10 nm/s: the ECEF coordinates' rounding
+  NavState off = nav(s);
+  off.r_eb = so3_exp(Eigen::Vector3d(0.02, 0.01, -0.1)) * off.r_eb;
+  const Packed y =
+      packed(off, ImuBias{Eigen::Vector3d(2e-3, 1e-3, -1e-3), Eigen::Vector3d::Zero()});
+  const auto c =
+      graph::testing::check_jacobians(link,
+                                      {{BlockKind::kVector, {y.p.begin(), y.p.end()}},
+                                       {BlockKind::kQuaternion, {y.q.begin(), y.q.end()}},
+                                       {BlockKind::kVector, {y.sb.begin(), y.sb.end()}},
+                                       {BlockKind::kVector, {pa.data(), pa.data() + 3}},
+                                       {BlockKind::kVector, {va.data(), va.data() + 3}}},
+                                      1e-4);
+  // Steps of 0.1 mm on 6e6 m coordinates weighted by 1000/m: rounding
+  // 1e-9 m * 1000 / 2e-4 = 5e-3 on entries of 1000.
+  EXPECT_LT(c.max_abs_error, 1e-5 * c.max_abs_value) << c.max_abs_error;
+}
+
 TEST(TightFactors, GivenAClockFollowingItsDriftThenTheClockResidualIsZero) {
   ClockFactor clock;
   ASSERT_TRUE(clock.set(0.5, 1.0, 1.0).ok());

@@ -180,12 +180,45 @@ struct RtkCounters {
   std::uint64_t lane_check_rejected = 0;
   std::uint64_t wide_lane_float_epochs = 0;
   std::uint64_t lane_holds_added = 0;  // lanes held while the first frequency was not fixed
+  // With a motion model: states it joined, and epochs with too few DDs that
+  // it carried (output as float).
+  std::uint64_t motion_linked = 0;
+  std::uint64_t motion_bridged = 0;
+};
+
+// An external motion model between the RTK states: tight coupling with an
+// INS (estimator/ins rtk_ins.hpp). For every new state the solver asks it
+// for the predicted antenna position and velocity, then to join the state
+// (blocks p and v: the antenna) to the previous one with its own blocks and
+// factors instead of the constant-velocity factor; while it is not ready
+// (INS not aligned, heading unknown) it declines and the constant-velocity
+// factor is used. With a model linked, an epoch with too few DDs is still
+// solved (the INS carries the state) and given as float.
+class RtkMotion {
+ public:
+  virtual ~RtkMotion() = default;
+  // The antenna at t predicted from the model's newest state; false when
+  // the model has no state yet.
+  virtual bool predict(const graph::Graph& g, BoardTime t, Eigen::Vector3d* position,
+                       Eigen::Vector3d* velocity) = 0;
+  // The new state at t with its antenna blocks p, v (already in the graph);
+  // true when the model joined it (its blocks and factors added).
+  virtual Result<bool> link(graph::Graph& g, graph::StateId state, BoardTime t, graph::BlockId p,
+                            graph::BlockId v) = 0;
+  // After the epoch's solve (state as above; its values are the solution).
+  virtual Status solved(graph::Graph& g, graph::StateId state, graph::BlockId p,
+                        graph::BlockId v) = 0;
+  // Graph room the model needs: blocks per state and residuals per state.
+  [[nodiscard]] virtual int blocks_per_state() const noexcept = 0;
+  [[nodiscard]] virtual int residuals_per_state() const noexcept = 0;
 };
 
 class RtkSolver {
  public:
+  // `motion` (may be null: constant velocity) must outlive the solver.
   static Result<std::unique_ptr<RtkSolver>> create(const RtkConfig& config,
-                                                   const SatelliteStateSource& states);
+                                                   const SatelliteStateSource& states,
+                                                   RtkMotion* motion = nullptr);
   ~RtkSolver();
   RtkSolver(const RtkSolver&) = delete;
   RtkSolver& operator=(const RtkSolver&) = delete;
@@ -203,7 +236,7 @@ class RtkSolver {
 
  private:
   struct Impl;
-  RtkSolver(const RtkConfig& config, const SatelliteStateSource& states);
+  RtkSolver(const RtkConfig& config, const SatelliteStateSource& states, RtkMotion* motion);
   RtkConfig config_;
   RtkCounters counters_;
   std::unique_ptr<Impl> impl_;

@@ -153,4 +153,15 @@ class Preintegration {
   Matrix15 covariance_;
 };
 
+// Two steps closer than this (s) are one cut.
+inline constexpr double kPreintegrationSplitTolerance_s = 1e-9;
+
+// Integrates the steps of `src` covering its first `duration` seconds into
+// `head` and the rest into `tail` (either may be null), both linearised at
+// `bias`; the step straddling the cut is split in two. Returns the gyro
+// reading of the step at the cut. Allocates nothing.
+Eigen::Vector3d split_preintegration(const Preintegration& src, double duration,
+                                     const ImuBias& bias, Preintegration* head,
+                                     Preintegration* tail) noexcept;
+
 }  // namespace gici::ins

@@ -86,4 +86,23 @@ class ClockFactor final : public ceres::CostFunction {
   double w_drift_ = 1.0;
 };
 
+// The antenna blocks of another estimator's state (the RTK solver's
+// position pa and velocity va) tied to the INS state:
+//   e = [(p + R l - pa) / sigma_p; (v + R (w_ib x l) - w_ie x R l - va) / sigma_v]
+// blocks p, q, sb, pa (3), va (3).
+class AntennaLinkFactor final : public ceres::CostFunction {
+ public:
+  AntennaLinkFactor();
+  Status set(const Eigen::Vector3d& lever_arm_body_m, const Eigen::Vector3d& gyro_rad_s,
+             double sigma_position_m, double sigma_velocity_m_s) noexcept;
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+
+ private:
+  Eigen::Vector3d lever_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d gyro_ = Eigen::Vector3d::Zero();
+  double wp_ = 1.0;
+  double wv_ = 1.0;
+};
+
 }  // namespace gici::ins
