@@ -39,6 +39,10 @@ foreach(rule IN LISTS rules)
     # The scenario simulator uses the estimator's models (its own rule in the list above).
     list(FILTER files EXCLUDE REGEX "/host/sim/scenario/")
   endif()
+  if(room STREQUAL "tools")
+    # The benchmarks measure the firmware's own stages (tools/bench/export_bench.cpp).
+    list(FILTER files EXCLUDE REGEX "/tools/bench/")
+  endif()
   foreach(file IN LISTS files)
     math(EXPR checked "${checked} + 1")
     file(STRINGS ${file} includes REGEX "^#include [<\"]gici/")
