@@ -142,12 +142,12 @@ Eigen::Vector3d moon_position_mod_m(double t) noexcept {
   return ecliptic_to_equatorial(moon_ecliptic(t), t);
 }
 
-Eigen::Vector3d sun_position_ecef_m(GpsTime t) noexcept {
-  return mod_to_ecef(sun_position_mod_m(julian_centuries_tt(t)), t);
-}
-
-Eigen::Vector3d moon_position_ecef_m(GpsTime t) noexcept {
-  return mod_to_ecef(moon_position_mod_m(julian_centuries_tt(t)), t);
+SunMoon sun_moon_ecef(GpsTime t) noexcept {
+  const double tc = julian_centuries_tt(t);
+  SunMoon sm;
+  sm.sun_m = mod_to_ecef(sun_position_mod_m(tc), t);
+  sm.moon_m = mod_to_ecef(moon_position_mod_m(tc), t);
+  return sm;
 }
 
 Eigen::Vector3d solid_tide_displacement_m(const Eigen::Vector3d& station,
@@ -186,7 +186,8 @@ Eigen::Vector3d solid_tide_displacement_m(const Eigen::Vector3d& station,
 
 Eigen::Vector3d solid_tide_displacement_m(const Eigen::Vector3d& station_ecef_m,
                                           GpsTime t) noexcept {
-  return solid_tide_displacement_m(station_ecef_m, sun_position_ecef_m(t), moon_position_ecef_m(t));
+  const SunMoon sm = sun_moon_ecef(t);
+  return solid_tide_displacement_m(station_ecef_m, sm.sun_m, sm.moon_m);
 }
 
 SatelliteAxes nominal_yaw_axes(const Eigen::Vector3d& sat, const Eigen::Vector3d& sun) noexcept {

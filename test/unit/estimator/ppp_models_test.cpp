@@ -103,10 +103,10 @@ GpsTime gps_of_td(int y, int mo, int d) {
 TEST(SunMoon, GivenTheMeeusExamplesWhenSunAndMoonAreInEcefThenTheyPointAtThePublishedPlaces) {
   const GpsTime ts = gps_of_td(1992, 10, 13);  // 25.a
   const double sun_deg =
-      angle_deg(sun_position_ecef_m(ts), published_ecef_direction(ts, 198.38083, -7.78507));
+      angle_deg(sun_moon_ecef(ts).sun_m, published_ecef_direction(ts, 198.38083, -7.78507));
   const GpsTime tm = gps_of_td(1992, 4, 12);  // 47.a: alpha 134.688470, delta 13.768368
   const double moon_deg =
-      angle_deg(moon_position_ecef_m(tm), published_ecef_direction(tm, 134.688470, 13.768368));
+      angle_deg(sun_moon_ecef(tm).moon_m, published_ecef_direction(tm, 134.688470, 13.768368));
   std::printf("ECEF: Sun %.4f deg, Moon %.4f deg from the published places\n", sun_deg, moon_deg);
   EXPECT_LT(sun_deg, 0.01);
   EXPECT_LT(moon_deg, 0.05);
@@ -116,13 +116,25 @@ TEST(SunMoon, GivenNoonUtcWhenTheSunIsInEcefThenItStandsNearTheGreenwichMeridian
   // At 12:00 UTC the subsolar longitude is minus the equation of time
   // (|E| < 16.5 min, 4.2 deg); its latitude is the declination (|d| < 23.44 deg).
   for (int month = 1; month <= 12; ++month) {
-    const Eigen::Vector3d s = sun_position_ecef_m(utc(2020, month, 15, 12));
+    const Eigen::Vector3d s = sun_moon_ecef(utc(2020, month, 15, 12)).sun_m;
     EXPECT_LT(std::abs(std::atan2(s.y(), s.x()) * kRadToDeg), 4.2) << "month " << month;
     EXPECT_LT(std::abs(std::asin(s.z() / s.norm()) * kRadToDeg), 23.45) << "month " << month;
   }
   // 2020-06-20 21:44 UTC was the June solstice: declination 23.44 deg.
-  const Eigen::Vector3d j = sun_position_ecef_m(utc(2020, 6, 20, 21, 44));
+  const Eigen::Vector3d j = sun_moon_ecef(utc(2020, 6, 20, 21, 44)).sun_m;
   EXPECT_NEAR(std::asin(j.z() / j.norm()) * kRadToDeg, 23.44, 0.01);
+}
+
+TEST(SunMoon, GivenTheAlmanacSunOfPreciseOrbitWhenComparedOverAYearThenBothAgree) {
+  // precise_orbit.hpp's sun_position_ecef_m() is the Astronomical Almanac
+  // formula (~0.01 deg); ours is Meeus ch. 25 in the mean equinox of date.
+  double worst = 0.0;
+  for (int day = 0; day < 365; day += 7) {
+    const GpsTime t = utc(2020, 1, 1, 3) + Duration::from_days(day);
+    worst = std::max(worst, angle_deg(sun_moon_ecef(t).sun_m, sun_position_ecef_m(t)));
+  }
+  std::printf("Sun vs the Almanac formula: worst %.4f deg over 2020\n", worst);
+  EXPECT_LT(worst, 0.02);
 }
 
 // The Sun and Moon of the DEHANTTIDEINEL test case 1, ECEF (the routine's
@@ -250,7 +262,7 @@ TEST(WindUp, GivenAReceiverRotatedThroughOneTurnWhenTrackedThenTheWindUpChangesB
   const GpsTime t = GpsTime::from_week_tow(2111, 381600.0);
   const auto s = satellite_state(g05(), t);
   ASSERT_TRUE(s.ok());
-  const Eigen::Vector3d sun = sun_position_ecef_m(t);
+  const Eigen::Vector3d sun = sun_moon_ecef(t).sun_m;
   WindUpState state;
   const double start = phase_windup_cycles(s->position_m, sun, rx, state, 0.0);
   EXPECT_GT(start, -0.5);
@@ -296,7 +308,7 @@ TEST(WindUp, GivenARealG05PassWhenTrackedEveryThirtySecondsThenTheWindUpIsContin
     ASSERT_TRUE(s.ok());
     if (azimuth_elevation(s->position_m, rx).elevation_rad < 0.0)
       continue;
-    const double w = phase_windup_cycles(s->position_m, sun_position_ecef_m(t), rx, state);
+    const double w = phase_windup_cycles(s->position_m, sun_moon_ecef(t).sun_m, rx, state);
     if (visible++ > 0) {
       EXPECT_LT(std::abs(w - previous), 0.05) << "epoch " << i;
     }
@@ -347,8 +359,8 @@ TEST(PppModels, GivenEveryModelWhenCalledThenNothingIsAllocated) {
   alloc::Mark mark;
   double sink = 0.0;
   for (int i = 0; i < 10; ++i) {
-    const Eigen::Vector3d sun = sun_position_ecef_m(t);
-    sink += moon_position_ecef_m(t).x() + solid_tide_displacement_m(rx, t).z();
+    const Eigen::Vector3d sun = sun_moon_ecef(t).sun_m;
+    sink += sun_moon_ecef(t).moon_m.x() + solid_tide_displacement_m(rx, t).z();
     sink += phase_windup_cycles(sat, sun, rx, w) + shapiro_delay_m(sat, rx);
     sink += relativistic_clock_correction_s(sat, sat);
     sink += eclipse_phase(sat, sun, t, e) == EclipsePhase::kShadow ? 1.0 : 0.0;

@@ -46,15 +46,15 @@
 #include <Eigen/Core>
 
 #include "gici/core/time.hpp"
+#include "gici/estimator/gnss/precise_orbit.hpp"  // kAstronomicalUnit_m
 
 namespace gici::gnss {
 
 // IERS Conventions 2010 table 1.1 / chapter 7 values used by the models.
 inline constexpr double kIersEarthRadius_m = 6378136.6;
 inline constexpr double kIersGmEarth_m3_s2 = 3.986004418e14;
-inline constexpr double kIersMassRatioSun = 332946.0482;       // GM_sun / GM_earth
-inline constexpr double kIersMassRatioMoon = 0.0123000371;     // GM_moon / GM_earth
-inline constexpr double kAstronomicalUnit_m = 149597870700.0;  // IAU 2012 B2
+inline constexpr double kIersMassRatioSun = 332946.0482;    // GM_sun / GM_earth
+inline constexpr double kIersMassRatioMoon = 0.0123000371;  // GM_moon / GM_earth
 // TT - TAI = 32.184 s and TAI - GPST = 19 s (both exact by definition).
 inline constexpr double kTtMinusGpst_s = 51.184;
 
@@ -91,9 +91,14 @@ struct EclipticPosition {
 EclipticPosition sun_ecliptic(double t_tt_centuries) noexcept;
 EclipticPosition moon_ecliptic(double t_tt_centuries) noexcept;
 
-// Geocentric ECEF position (m) at a GPS time.
-Eigen::Vector3d sun_position_ecef_m(GpsTime t) noexcept;
-Eigen::Vector3d moon_position_ecef_m(GpsTime t) noexcept;
+// Geocentric ECEF positions (m) of the Sun and the Moon at a GPS time.
+// (precise_orbit.hpp has its own sun_position_ecef_m(), the Astronomical
+// Almanac formula used for the antenna offsets; the two agree to ~0.01 deg.)
+struct SunMoon {
+  Eigen::Vector3d sun_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d moon_m = Eigen::Vector3d::Zero();
+};
+SunMoon sun_moon_ecef(GpsTime t) noexcept;
 
 // ---------------------------------------------------------------------------
 // Solid earth tide
