@@ -11,7 +11,8 @@
 //     sidereal time (IAU 1982 in the form of Meeus, "Astronomical Algorithms"
 //     eq. 12.4), UT1 taken as UTC. Nutation (<= 17"), polar motion (< 1") and
 //     UT1-UTC (< 0.9 s, 14") are left out. Accuracy: Sun ~0.01 deg in direction
-//     and 1e-4 in distance, Moon ~0.1 deg and ~0.1 % (500 km) in distance:
+//     and 1e-5 in distance, Moon ~0.1 deg and ~0.1 % (500 km) in distance
+//     (Meeus 47.a: 0.005 deg, 51 km):
 //     enough for tides (a 0.1 deg error moves the tide by < 1 mm), eclipse
 //     and yaw.
 //   Solid earth tide: IERS Conventions 2010 section 7.1.1, step 1 in phase:
@@ -20,7 +21,8 @@
 //     and Moon. Conventional tide free, as the IERS (the permanent tide is
 //     not removed, ITRF positions are tide free). Left out: the out-of-phase
 //     and l(1) step 1 terms (< 1 mm) and the step 2 frequency corrections
-//     (diurnal band, dominated by K1, and long period; a few mm).
+//     (diurnal band, dominated by K1, and long period): the full model of the
+//     IERS routine differs by 5.5 to 7.8 mm on its three test cases.
 //   Phase wind-up: Wu et al. (1993), "Effects of antenna orientation on GPS
 //     carrier phase", with the satellite body axes of the nominal yaw
 //     attitude (z to the Earth's centre, y = z x sun direction) and the
