@@ -17,6 +17,7 @@
 #include "gici/solution/pos_file.hpp"
 #include "lc_pipeline.hpp"
 #include "pos_pipeline.hpp"
+#include "sim_test_util.hpp"
 
 namespace gici {
 namespace {
@@ -33,18 +34,7 @@ TEST(LcSimulated, GivenAnOpenSkyDriveThenRtkLcFollowsTheTruthAndBridgesAnOutage)
   auto sim = scenario::run_scenario(config, dir);
   ASSERT_TRUE(sim.ok()) << sim.error().message();
 
-  pos::PosOptions rtk;
-  rtk.mode = pos::Mode::kRtk;
-  rtk.inputs = {dir + "/rover.obs", dir + "/base.obs", dir + "/nav.rnx"};
-  rtk.spp.systems.fill(false);
-  rtk.rtk.systems.fill(false);
-  for (GnssSystem sys : {GnssSystem::kGps, GnssSystem::kGalileo, GnssSystem::kQzss}) {
-    rtk.spp.systems[static_cast<std::size_t>(sys)] = true;
-    rtk.rtk.systems[static_cast<std::size_t>(sys)] = true;
-  }
-  rtk.rtk.frequencies = 2;
-  rtk.smoothing_s = 0.0;
-  rtk.output = dir + "/rtk.pos";
+  const pos::PosOptions rtk = testing::simulated_rtk_options(dir);
   auto rtk_run = pos::run(rtk);
   ASSERT_TRUE(rtk_run.ok()) << rtk_run.error().message();
 
@@ -60,12 +50,10 @@ TEST(LcSimulated, GivenAnOpenSkyDriveThenRtkLcFollowsTheTruthAndBridgesAnOutage)
   ASSERT_TRUE(run.ok()) << run.error().message();
   EXPECT_FALSE(run->time_offset_estimated);  // GPS-stamped IMU CSV
 
-  auto truth = solution::read_pos_file(dir + "/truth.pos");
   auto out = solution::read_pos_file(lc.output);
-  ASSERT_TRUE(truth.ok() && out.ok());
-  std::map<std::int64_t, Eigen::Vector3d> ref;
-  for (const NavSolution& s : truth->solutions)
-    ref[s.time.ns() / 1'000'000] = s.position_ecef_m;
+  ASSERT_TRUE(out.ok());
+  const auto ref = testing::simulated_truth_positions(dir);
+  ASSERT_FALSE(ref.empty());
   const GpsTime first = out->solutions.front().time;
   double sq = 0.0, end_error = -1.0;
   int aided = 0;

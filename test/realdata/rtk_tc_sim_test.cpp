@@ -23,6 +23,7 @@
 #include "gici/solution/pos_file.hpp"
 #include "lc_pipeline.hpp"
 #include "pos_pipeline.hpp"
+#include "sim_test_util.hpp"
 
 namespace gici {
 namespace {
@@ -88,32 +89,14 @@ std::map<std::int64_t, Eigen::Matrix3d> truth_attitude(const std::string& csv) {
 }
 
 TEST(RtkTcSimulated, GivenAnUrbanDriveThenRtkTcFixesWithoutWrongFixesAndTracksTheAttitude) {
-  const std::string nav = std::string(GICI_SHARED_DATA_DIR) + "/rtk-kamakura/SEPT2650.21P";
+  const std::string nav = testing::simulator_nav_file();
   if (!std::filesystem::exists(nav))
     GTEST_SKIP() << nav << " is absent";
-  const std::string dir =
-      (std::filesystem::temp_directory_path() / ("gici_rtk_tc_sim_" + std::to_string(::getpid())))
-          .string();
-  scenario::ScenarioConfig config = scenario::default_scenario();
-  config.nav_file = nav;
-  auto scene = scenario::scene_profile("urban");
-  ASSERT_TRUE(scene.ok());
-  config.scene = *scene;
-  auto sim = scenario::run_scenario(config, dir);
-  ASSERT_TRUE(sim.ok()) << sim.error().message();
+  scenario::ScenarioConfig config;
+  const std::string dir = testing::simulate_default_drive("gici_rtk_tc_sim", "urban", &config);
+  ASSERT_FALSE(dir.empty());
 
-  pos::PosOptions rtk;
-  rtk.mode = pos::Mode::kRtk;
-  rtk.inputs = {dir + "/rover.obs", dir + "/base.obs", dir + "/nav.rnx"};
-  rtk.spp.systems.fill(false);
-  rtk.rtk.systems.fill(false);
-  for (GnssSystem sys : {GnssSystem::kGps, GnssSystem::kGalileo, GnssSystem::kQzss}) {
-    rtk.spp.systems[static_cast<std::size_t>(sys)] = true;
-    rtk.rtk.systems[static_cast<std::size_t>(sys)] = true;
-  }
-  rtk.rtk.frequencies = 2;
-  rtk.smoothing_s = 0.0;
-  rtk.output = dir + "/rtk.pos";
+  const pos::PosOptions rtk = testing::simulated_rtk_options(dir);
   auto rtk_run = pos::run(rtk);
   ASSERT_TRUE(rtk_run.ok()) << rtk_run.error().message();
 
@@ -128,11 +111,8 @@ TEST(RtkTcSimulated, GivenAnUrbanDriveThenRtkTcFixesWithoutWrongFixesAndTracksTh
   auto tc_run = pos::run_lc(tc);
   ASSERT_TRUE(tc_run.ok()) << tc_run.error().message();
 
-  auto truth = solution::read_pos_file(dir + "/truth.pos");
-  ASSERT_TRUE(truth.ok());
-  std::map<std::int64_t, Eigen::Vector3d> ref;
-  for (const NavSolution& s : truth->solutions)
-    ref[s.time.ns() / 1'000'000] = s.position_ecef_m;
+  const auto ref = testing::simulated_truth_positions(dir);
+  ASSERT_FALSE(ref.empty());
   const PositionErrors a = position_errors(rtk.output, ref);
   const PositionErrors b = position_errors(tc.output, ref);
 

@@ -16,6 +16,7 @@
 #include "gici/scenario/scenario.hpp"
 #include "gici/solution/pos_file.hpp"
 #include "lc_pipeline.hpp"
+#include "sim_test_util.hpp"
 
 namespace gici {
 namespace {
@@ -48,19 +49,12 @@ double horizontal_rms(const std::string& path, const std::map<std::int64_t, Eige
 }
 
 TEST(TcSimulated, GivenAnUrbanDriveThenSppTcScreensTheNlosRangesAndBeatsSppAlone) {
-  const std::string nav = std::string(GICI_SHARED_DATA_DIR) + "/rtk-kamakura/SEPT2650.21P";
+  const std::string nav = testing::simulator_nav_file();
   if (!std::filesystem::exists(nav))
     GTEST_SKIP() << nav << " is absent";
-  const std::string dir =
-      (std::filesystem::temp_directory_path() / ("gici_tc_sim_" + std::to_string(::getpid())))
-          .string();
-  scenario::ScenarioConfig config = scenario::default_scenario();
-  config.nav_file = nav;
-  auto scene = scenario::scene_profile("urban");
-  ASSERT_TRUE(scene.ok());
-  config.scene = *scene;
-  auto sim = scenario::run_scenario(config, dir);
-  ASSERT_TRUE(sim.ok()) << sim.error().message();
+  scenario::ScenarioConfig config;
+  const std::string dir = testing::simulate_default_drive("gici_tc_sim", "urban", &config);
+  ASSERT_FALSE(dir.empty());
 
   pos::LcOptions o;
   o.coupling = pos::Coupling::kSppTight;
@@ -77,11 +71,8 @@ TEST(TcSimulated, GivenAnUrbanDriveThenSppTcScreensTheNlosRangesAndBeatsSppAlone
   auto run = pos::run_lc(o);
   ASSERT_TRUE(run.ok()) << run.error().message();
 
-  auto truth = solution::read_pos_file(dir + "/truth.pos");
-  ASSERT_TRUE(truth.ok());
-  std::map<std::int64_t, Eigen::Vector3d> ref;
-  for (const NavSolution& s : truth->solutions)
-    ref[s.time.ns() / 1'000'000] = s.position_ecef_m;
+  const auto ref = testing::simulated_truth_positions(dir);
+  ASSERT_FALSE(ref.empty());
   std::map<std::int64_t, bool> tc_epochs;
   const double tc = horizontal_rms(o.output, ref, nullptr, &tc_epochs);
   const double spp = horizontal_rms(run->spp_output, ref, &tc_epochs, nullptr);

@@ -67,4 +67,23 @@ Result<StaticAlignment> align_static(std::span<const ImuSample> samples, double 
   return out;
 }
 
+std::optional<Eigen::Matrix3d> heading_from_velocity(const Eigen::Matrix3d& r_eb,
+                                                     const Eigen::Vector3d& velocity_ecef_m_s,
+                                                     const Geodetic& geo,
+                                                     double min_speed_m_s) noexcept {
+  const Eigen::Matrix3d c_ne = rotation_ecef_to_enu(geo);  // ECEF -> ENU
+  const Eigen::Vector3d v_enu = c_ne * velocity_ecef_m_s;
+  const Eigen::Vector2d vh(v_enu.x(), v_enu.y());
+  if (vh.norm() < min_speed_m_s)
+    return std::nullopt;
+  const Eigen::Vector3d forward = c_ne * r_eb.col(0);
+  const Eigen::Vector2d fh(forward.x(), forward.y());
+  if (fh.norm() < 0.3)
+    return std::nullopt;  // forward axis near vertical: not a vehicle's
+  const double delta = std::atan2(fh.x() * vh.y() - fh.y() * vh.x(), fh.dot(vh));
+  return Eigen::Matrix3d(c_ne.transpose() *
+                         Eigen::AngleAxisd(delta, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+                         c_ne * r_eb);
+}
+
 }  // namespace gici::ins

@@ -118,4 +118,13 @@ bool GnssVelocityFactor::Evaluate(double const* const* parameters, double* resid
   return true;
 }
 
+void antenna_motion(const NavState& s, const ImuBias& b, const Eigen::Vector3d& gyro_rad_s,
+                    const Eigen::Vector3d& lever_arm_body_m, Eigen::Vector3d* position_m,
+                    Eigen::Vector3d* velocity_m_s) noexcept {
+  const Eigen::Vector3d arm = s.r_eb * lever_arm_body_m;
+  *position_m = s.p_m + arm;
+  *velocity_m_s = s.v_m_s + s.r_eb * (gyro_rad_s - b.gyro_rad_s).cross(lever_arm_body_m) -
+                  earth_rotation_ecef().cross(arm);
+}
+
 }  // namespace gici::ins

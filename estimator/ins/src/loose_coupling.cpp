@@ -49,14 +49,6 @@ double median_of(double* v, int n) noexcept {
   return 0.5 * (hi + *std::max_element(v, v + n / 2));
 }
 
-// The antenna's position and velocity for an IMU state (gnss_factors.hpp).
-void antenna_of(const NavState& s, const ImuBias& b, const Eigen::Vector3d& gyro,
-                const Eigen::Vector3d& lever, Eigen::Vector3d* ra, Eigen::Vector3d* va) noexcept {
-  const Eigen::Vector3d arm = s.r_eb * lever;
-  *ra = s.p_m + arm;
-  *va = s.v_m_s + s.r_eb * (gyro - b.gyro_rad_s).cross(lever) - earth_rotation_ecef().cross(arm);
-}
-
 // Residuals of satellite k's measurements at the antenna state, clock left out.
 double pseudorange_residual(const RawSatellite& m, const Eigen::Vector3d& ra) noexcept {
   const Eigen::Vector3d& rs = m.sat_position_m;
@@ -393,7 +385,7 @@ struct LcEstimator::Impl {
     ImuBias bias;
     read_state(at, &st, &bias);
     Eigen::Vector3d ra, va;
-    antenna_of(st, bias, gyro, config.lever_arm_body_m, &ra, &va);
+    antenna_motion(st, bias, gyro, config.lever_arm_body_m, &ra, &va);
     double* clk = graph->values(b.clk);
     // The clock's share of the residuals; a group far off re-starts.
     const ClockGuess g = guess_clock(raw, ra, va);
@@ -546,19 +538,10 @@ struct LcEstimator::Impl {
   }
 
   Status on_imu(const ImuSample& sample) {
-    for (int i = 0; i < 3; ++i) {
-      if (!std::isfinite(sample.accel_m_s2[static_cast<std::size_t>(i)]) ||
-          !std::isfinite(sample.gyro_rad_s[static_cast<std::size_t>(i)])) {
-        ++counters.imu_refused;
-        return make_error(Errc::kInvalidArgument, "LC: IMU sample at {} s is not finite",
-                          sample.t.since_epoch().to_seconds());
-      }
-    }
-    if (have_imu && !(sample.t > last_imu.t)) {
+    Status valid = check_imu_sample(sample, have_imu ? &last_imu : nullptr, "LC");
+    if (!valid.ok()) {
       ++counters.imu_refused;
-      return make_error(Errc::kInvalidArgument,
-                        "LC: IMU sample at {:.6f} s is not after the previous one ({:.6f} s)",
-                        sample.t.since_epoch().to_seconds(), last_imu.t.since_epoch().to_seconds());
+      return valid;
     }
     ++counters.imu_samples;
     if (stage == Stage::kAligning) {
@@ -778,27 +761,18 @@ struct LcEstimator::Impl {
     ++counters.gnss_before_heading;
     if (!fix.has_velocity)
       return Status::success();
-    const Geodetic geo = ecef_to_geodetic(fix.position_ecef_m);
-    const Eigen::Matrix3d c_ne = rotation_ecef_to_enu(geo);  // ECEF -> ENU
-    const Eigen::Vector3d v_enu = c_ne * fix.velocity_ecef_m_s;
-    const Eigen::Vector2d vh(v_enu.x(), v_enu.y());
-    if (vh.norm() < config.heading_min_speed_m_s)
-      return Status::success();
-    // Attitude at the epoch.
+    // Attitude at the epoch, turned onto the velocity.
     const double dt = (fix.t - pending_start).to_seconds();
     const Eigen::Vector3d gyro = split_preintegration(pending, dt, aligned_bias, &head, &tail);
     const Eigen::Matrix3d r_eb =
         earth_rotation_over(head.duration_s()).transpose() * attitude * head.delta_r();
-    const Eigen::Vector3d forward = c_ne * r_eb.col(0);
-    const Eigen::Vector2d fh(forward.x(), forward.y());
-    if (fh.norm() < 0.3)
-      return Status::success();  // forward axis near vertical: not a car
-    const double delta = std::atan2(fh.x() * vh.y() - fh.y() * vh.x(), fh.dot(vh));
-    const Eigen::Matrix3d turn =
-        c_ne.transpose() * Eigen::AngleAxisd(delta, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
-        c_ne;
+    const auto turned =
+        heading_from_velocity(r_eb, fix.velocity_ecef_m_s, ecef_to_geodetic(fix.position_ecef_m),
+                              config.heading_min_speed_m_s);
+    if (!turned)
+      return Status::success();
     NavState s0;
-    s0.r_eb = turn * r_eb;
+    s0.r_eb = *turned;
     s0.p_m = fix.position_ecef_m - s0.r_eb * config.lever_arm_body_m;
     s0.v_m_s = fix.velocity_ecef_m_s;
     const ImuBias b0 = aligned_bias;
@@ -830,7 +804,7 @@ struct LcEstimator::Impl {
       return s;
     if (config.tight_coupling) {
       Eigen::Vector3d ra, va;
-      antenna_of(s0, b0, gyro, config.lever_arm_body_m, &ra, &va);
+      antenna_motion(s0, b0, gyro, config.lever_arm_body_m, &ra, &va);
       const ClockGuess g = guess_clock(fix.raw, ra, va);
       double clk[kTcClockBlockSize];
       graph::SqrtInformation w = graph::SqrtInformation::Zero();

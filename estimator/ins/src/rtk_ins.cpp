@@ -8,6 +8,7 @@
 #include "gici/core/geodesy.hpp"
 #include "gici/estimator/graph/factors.hpp"
 #include "gici/estimator/ins/earth.hpp"
+#include "gici/estimator/ins/gnss_factors.hpp"
 #include "gici/estimator/ins/imu_factor.hpp"
 #include "gici/estimator/ins/motion_factors.hpp"
 #include "gici/estimator/ins/tight_factors.hpp"
@@ -138,19 +139,10 @@ struct RtkInsMotion::Impl {
   }
 
   Status on_imu(const ImuSample& s) {
-    for (int i = 0; i < 3; ++i) {
-      if (!std::isfinite(s.accel_m_s2[static_cast<std::size_t>(i)]) ||
-          !std::isfinite(s.gyro_rad_s[static_cast<std::size_t>(i)])) {
-        ++counters.imu_refused;
-        return make_error(Errc::kInvalidArgument, "RTK-TC: IMU sample at {:.6f} s is not finite",
-                          s.t.since_epoch().to_seconds());
-      }
-    }
-    if (have_imu && !(s.t > last_imu.t)) {
+    Status valid = check_imu_sample(s, have_imu ? &last_imu : nullptr, "RTK-TC");
+    if (!valid.ok()) {
       ++counters.imu_refused;
-      return make_error(Errc::kInvalidArgument,
-                        "RTK-TC: IMU sample at {:.6f} s is not after the previous one ({:.6f} s)",
-                        s.t.since_epoch().to_seconds(), last_imu.t.since_epoch().to_seconds());
+      return valid;
     }
     ++counters.imu_samples;
     if (stage == RtkInsStatus::kAligning) {
@@ -304,10 +296,7 @@ struct RtkInsMotion::Impl {
       gyro = split_preintegration(pending, dt, pending.linearisation_bias(), &scratch, nullptr);
       s = scratch.predict(s, b);
     }
-    const Eigen::Vector3d arm = s.r_eb * config.lever_arm_body_m;
-    *position = s.p_m + arm;
-    *velocity = s.v_m_s + s.r_eb * (gyro - b.gyro_rad_s).cross(config.lever_arm_body_m) -
-                earth_rotation_ecef().cross(arm);
+    antenna_motion(s, b, gyro, config.lever_arm_body_m, position, velocity);
     return true;
   }
 
@@ -375,28 +364,22 @@ struct RtkInsMotion::Impl {
     }
     const BoardTime t = g.state_time(state).value();
     if (stage == RtkInsStatus::kHeadingPending) {
-      const Eigen::Matrix3d c_ne = rotation_ecef_to_enu(geo);
-      const Eigen::Vector3d v_enu = c_ne * v_ant;
-      const Eigen::Vector2d vh(v_enu.x(), v_enu.y());
-      if (vh.norm() < config.heading_min_speed_m_s || t < pending_start || t > last_imu.t)
+      if (t < pending_start || t > last_imu.t)
         return Status::success();
       const Eigen::Vector3d gyro = split_preintegration(pending, (t - pending_start).to_seconds(),
                                                         aligned_bias, &head, &tail);
       const Eigen::Matrix3d r_eb =
           earth_rotation_over(head.duration_s()).transpose() * attitude * head.delta_r();
-      const Eigen::Vector3d forward = c_ne * r_eb.col(0);
-      const Eigen::Vector2d fh(forward.x(), forward.y());
-      if (fh.norm() < 0.3)
+      const auto turned = heading_from_velocity(r_eb, v_ant, geo, config.heading_min_speed_m_s);
+      if (!turned)
         return Status::success();
-      const double delta = std::atan2(fh.x() * vh.y() - fh.y() * vh.x(), fh.dot(vh));
+      // The IMU state whose antenna is the solved one.
       NavState s0;
-      s0.r_eb = c_ne.transpose() *
-                Eigen::AngleAxisd(delta, Eigen::Vector3d::UnitZ()).toRotationMatrix() * c_ne * r_eb;
-      const Eigen::Vector3d arm = s0.r_eb * config.lever_arm_body_m;
-      s0.p_m = p_ant - arm;
-      s0.v_m_s =
-          v_ant - (s0.r_eb * (gyro - aligned_bias.gyro_rad_s).cross(config.lever_arm_body_m) -
-                   earth_rotation_ecef().cross(arm));
+      s0.r_eb = *turned;
+      Eigen::Vector3d arm_p, arm_v;
+      antenna_motion(s0, aligned_bias, gyro, config.lever_arm_body_m, &arm_p, &arm_v);
+      s0.p_m = p_ant - arm_p;
+      s0.v_m_s = v_ant - arm_v;
       GICI_RETURN_IF_ERROR(start_chain(g, state, s0, aligned_bias, gyro, pa, va));
       stage = RtkInsStatus::kCoupled;
       pending_start = t;

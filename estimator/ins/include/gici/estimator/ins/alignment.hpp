@@ -17,6 +17,7 @@
 #include <optional>
 #include <span>
 
+#include "gici/core/geodesy.hpp"
 #include "gici/core/imu.hpp"
 #include "gici/core/result.hpp"
 
@@ -52,5 +53,15 @@ struct StaticAlignment {
 Result<StaticAlignment> align_static(std::span<const ImuSample> samples, double latitude_rad,
                                      std::optional<double> yaw_rad = std::nullopt,
                                      const StaticAlignmentConfig& config = {});
+
+// In-motion heading of a vehicle moving forward without side slip: the
+// attitude r_eb (body -> ECEF) turned about the local vertical at geo so that
+// the body's forward axis points along the horizontal velocity. nullopt when
+// the horizontal speed is below min_speed_m_s or the forward axis is within
+// about 17 deg of the vertical.
+std::optional<Eigen::Matrix3d> heading_from_velocity(const Eigen::Matrix3d& r_eb,
+                                                     const Eigen::Vector3d& velocity_ecef_m_s,
+                                                     const Geodetic& geo,
+                                                     double min_speed_m_s) noexcept;
 
 }  // namespace gici::ins

@@ -18,6 +18,7 @@
 #include <Eigen/Core>
 
 #include "gici/core/result.hpp"
+#include "gici/estimator/ins/imu_model.hpp"
 
 namespace gici::ins {
 
@@ -50,5 +51,12 @@ class GnssVelocityFactor final : public ceres::CostFunction {
   Eigen::Vector3d gyro_ = Eigen::Vector3d::Zero();
   Eigen::Matrix3d sqrt_info_ = Eigen::Matrix3d::Identity();
 };
+
+// The antenna's position and velocity for an IMU state, as the factors
+// above model them: r_a = p + R l, v_a = v + R (w_ib x l) - w_ie x R l with
+// w_ib = gyro - b_g.
+void antenna_motion(const NavState& s, const ImuBias& b, const Eigen::Vector3d& gyro_rad_s,
+                    const Eigen::Vector3d& lever_arm_body_m, Eigen::Vector3d* position_m,
+                    Eigen::Vector3d* velocity_m_s) noexcept;
 
 }  // namespace gici::ins

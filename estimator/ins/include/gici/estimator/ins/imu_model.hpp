@@ -11,7 +11,11 @@
 
 #include <Eigen/Core>
 
+#include <string_view>
+
 #include "gici/core/constants.hpp"
+#include "gici/core/imu.hpp"
+#include "gici/core/result.hpp"
 
 namespace gici::ins {
 
@@ -38,5 +42,10 @@ struct NavState {
   Eigen::Vector3d v_m_s = Eigen::Vector3d::Zero();
   Eigen::Matrix3d r_eb = Eigen::Matrix3d::Identity();
 };
+
+// An IMU sample an estimator can take: finite, and after `previous` (null:
+// the first). The error names `who` and the reason.
+Status check_imu_sample(const ImuSample& sample, const ImuSample* previous,
+                        std::string_view who) noexcept;
 
 }  // namespace gici::ins
