@@ -133,10 +133,13 @@ std::uint64_t shutdown() noexcept {
     // Messages are dropped only when posted, and nothing is posted after this.
     const std::size_t dropped = pool != nullptr ? pool->overrun_counter() : 0;
     spdlog::set_default_logger(make_stderr_logger(level));
+    spdlog::details::registry::instance().set_tp(nullptr);
+    // Last owner of the pool: the worker drains the queue, dropping the
+    // references its messages hold to the logger, and is joined. The logger
+    // is then released here, on this thread, never on the worker.
+    pool.reset();
     async.reset();
     current.reset();
-    spdlog::details::registry::instance().set_tp(nullptr);
-    pool.reset();  // last owner: the worker drains the queue, then is joined
     if (dropped > 0)
       report_dropped(sinks, level, dropped);
     for (const spdlog::sink_ptr& sink : sinks)
