@@ -3,6 +3,7 @@
 //   gici-pos --mode spp -o out.pos ROVER.rnx NAV.rnx [NAV...]
 //   gici-pos --mode rtd [--base-position X,Y,Z] -o out.pos ROVER.rnx BASE.rnx NAV.rnx
 //   gici-pos --mode rtk [--static] [--base-position X,Y,Z] -o out.pos ROVER.rnx BASE.rnx NAV.rnx
+//   gici-pos --mode ppp [--static] --sp3 SP3 --clk CLK --antex ATX -o out.pos ROVER NAV
 //   gici-pos --mode lc --imu IMU.csv --gnss-solution GNSS.pos -o out.pos [--outages ...]
 //   gici-pos -c job.yaml [overriding options] [INPUTS...]
 //
@@ -300,14 +301,17 @@ int main(int argc, char** argv) {
                  "IMU log with a GNSS solution file; options below) or spp-tc (GNSS/INS tight "
                  "coupling of the IMU log with the pseudoranges and Dopplers of the observation "
                  "files; the options of lc apply) or rtk-tc (the rtk pipeline with the IMU as the "
-                 "RTK solver's motion model: DD code and phase on the INS states)")
-      ->check(CLI::IsMember({"spp", "rtd", "rtk", "lc", "spp-tc", "rtk-tc"}))
+                 "RTK solver's motion model: DD code and phase on the INS states) or ppp (precise "
+                 "point positioning, float, undifferenced and uncombined L1/L2 (Galileo E1/E5a) "
+                 "code and phase: needs --sp3, --clk and --antex; GPS and Galileo of --systems)")
+      ->check(CLI::IsMember({"spp", "rtd", "rtk", "lc", "spp-tc", "rtk-tc", "ppp"}))
       ->capture_default_str();
   app.add_flag("--static", args.static_rover,
-               "rtk: the rover does not move (static positioning); default kinematic");
+               "rtk, ppp: the rover does not move (static positioning); default kinematic");
   app.add_option("--rcv-antex", args.rcv_antex,
                  "rtk: ANTEX file with the rover and base antennas (by the headers' ANT # / "
-                 "TYPE); their phase-centre offsets are applied");
+                 "TYPE); their phase-centre offsets are applied. ppp: the rover's antenna (PCO "
+                 "and PCV; default: found in the --antex files)");
   app.add_option("--systems", args.systems,
                  "Systems to use, as RINEX letters: G GPS, R GLONASS, E Galileo, C BeiDou, "
                  "J QZSS, S SBAS, I NavIC")
@@ -327,6 +331,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 3600.0))
       ->capture_default_str();
   app.add_option("--exclude", args.exclude, "Satellites to leave out, e.g. G01,E12");
+  app.add_option("--exclude-file", args.exclude_file,
+                 "File of satellites to leave out (e.g. G01 G03, separated by blanks, commas or "
+                 "new lines), added to --exclude");
   app.add_option("--coordinates", args.coordinates,
                  "Output coordinates of .pos: llh (deg, m) or xyz (ECEF m)")
       ->check(CLI::IsMember({"llh", "xyz"}))

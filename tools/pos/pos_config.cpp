@@ -34,6 +34,7 @@ void describe(config::Visitor& v, PosArgs& a) {
   v.field("frequencies", a.frequencies);
   v.field("smoothing", a.smoothing_s, config::RealRange{0.0, 3600.0});
   v.field("exclude", a.exclude);
+  v.field("exclude-file", a.exclude_file);
   v.field("coordinates", a.coordinates);
   v.field("time-format", a.time_format);
   v.field("base-position", a.base_position);
@@ -65,7 +66,7 @@ std::vector<std::string> split_list(const std::string& text) {
 
 Result<PosOptions> to_options(const PosArgs& a) {
   PosOptions o;
-  GICI_RETURN_IF_ERROR(check_member("--mode", a.mode, {"spp", "rtd", "rtk"}));
+  GICI_RETURN_IF_ERROR(check_member("--mode", a.mode, {"spp", "rtd", "rtk", "ppp"}));
   GICI_RETURN_IF_ERROR(
       check_member("--frequencies", a.frequencies, {"L1", "L1L2", "L1L2L5", "1", "2", "3"}));
   GICI_RETURN_IF_ERROR(check_member("--coordinates", a.coordinates, {"llh", "xyz"}));
@@ -76,7 +77,10 @@ Result<PosOptions> to_options(const PosArgs& a) {
   if (!(a.elevation_mask_deg >= 0.0 && a.elevation_mask_deg <= 90.0))
     return make_error(Errc::kInvalidArgument, "--elevation-mask: {} is outside 0..90 deg",
                       a.elevation_mask_deg);
-  o.mode = a.mode == "rtd" ? Mode::kRtd : a.mode == "rtk" ? Mode::kRtk : Mode::kSpp;
+  o.mode = a.mode == "rtd"   ? Mode::kRtd
+           : a.mode == "rtk" ? Mode::kRtk
+           : a.mode == "ppp" ? Mode::kPpp
+                             : Mode::kSpp;
   o.inputs = split_list(a.inputs);
   o.output = a.output;
   o.smoothing_s = a.smoothing_s;
@@ -109,12 +113,46 @@ Result<PosOptions> to_options(const PosArgs& a) {
   o.rtk.frequencies = single ? 1 : triple ? 3 : 2;
   o.rtk.kinematic = !a.static_rover;
   o.receiver_antex = a.rcv_antex;
+  o.ppp.use_gps = o.spp.systems[static_cast<std::size_t>(GnssSystem::kGps)];
+  o.ppp.use_galileo = o.spp.systems[static_cast<std::size_t>(GnssSystem::kGalileo)];
+  o.ppp.elevation_mask_rad = o.spp.elevation_mask_rad;
+  o.ppp.kinematic = !a.static_rover;
   for (const std::string& item : split_list(a.exclude)) {
     auto sat = parse_sat_id(item);
     if (!sat.ok())
       return make_error(Errc::kInvalidArgument, "--exclude: '{}' is not a satellite such as G01",
                         item);
     o.excluded.push_back(*sat);
+  }
+  if (!a.exclude_file.empty()) {
+    std::FILE* f = std::fopen(a.exclude_file.c_str(), "rb");
+    if (f == nullptr)
+      return make_error(Errc::kIo, "--exclude-file {}: cannot open", a.exclude_file);
+    std::string text;
+    char buffer[4096];
+    for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, f)) > 0;)
+      text.append(buffer, n);
+    std::fclose(f);
+    if (text.size() > 1'000'000)
+      return make_error(Errc::kInvalidArgument, "--exclude-file {}: larger than 1 MB",
+                        a.exclude_file);
+    std::string item;
+    text += '\n';
+    for (const char c : text) {
+      if (c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == ',') {
+        if (!item.empty()) {
+          auto sat = parse_sat_id(item);
+          if (!sat.ok())
+            return make_error(Errc::kInvalidArgument,
+                              "--exclude-file {}: '{}' is not a satellite such as G01",
+                              a.exclude_file, item);
+          o.excluded.push_back(*sat);
+          item.clear();
+        }
+      } else {
+        item += c;
+      }
+    }
   }
   o.sp3 = split_list(a.sp3);
   o.clock = split_list(a.clk);

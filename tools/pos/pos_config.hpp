@@ -2,14 +2,15 @@
 // give them: one key per long option, same name, same values. The file is
 // read first; options given on the command line override it.
 //
-//   mode: rtd                 # --mode spp | rtd | rtk
-//   static: false             # --static (rtk: the rover does not move)
+//   mode: rtd                 # --mode spp | rtd | rtk | ppp
+//   static: false             # --static (rtk, ppp: the rover does not move)
 //   rcv-antex: rcv.atx        # --rcv-antex (rtk: receiver antenna offsets)
 //   systems: GEJ              # --systems
 //   elevation-mask: 15        # --elevation-mask (deg)
 //   frequencies: L1           # --frequencies L1 | L1L2 | L1L2L5 (or 1 | 2 | 3)
 //   smoothing: 300            # --smoothing (s)
 //   exclude: G01,E12          # --exclude
+//   exclude-file: prns.txt    # --exclude-file (satellites separated by blanks or commas)
 //   coordinates: llh          # --coordinates llh | xyz
 //   time-format: calendar     # --time-format calendar | week
 //   base-position: X,Y,Z      # --base-position (m)
@@ -44,6 +45,7 @@ struct PosArgs {
   std::string frequencies = "L1";
   double smoothing_s = 300.0;
   std::string exclude;
+  std::string exclude_file;
   std::string coordinates = "llh";
   std::string time_format = "calendar";
   std::string base_position;

@@ -239,13 +239,15 @@ Result<RunSummary> run(const PosOptions& options) {
     if (*kind == InputKind::kObservation) {
       if (summary.rover.empty()) {
         summary.rover = path;
-      } else if (options.mode != Mode::kSpp && summary.base.empty()) {
+      } else if ((options.mode == Mode::kRtd || options.mode == Mode::kRtk) &&
+                 summary.base.empty()) {
         summary.base = path;
       } else {
         return make_error(Errc::kUnsupported, "{}: one observation file too many for --mode {}",
                           path,
                           options.mode == Mode::kRtd   ? "rtd (rover, base)"
                           : options.mode == Mode::kRtk ? "rtk (rover, base)"
+                          : options.mode == Mode::kPpp ? "ppp"
                                                        : "spp");
       }
     } else {
@@ -256,7 +258,7 @@ Result<RunSummary> run(const PosOptions& options) {
     return make_error(Errc::kInvalidArgument, "no observation file among the inputs");
   if (summary.navigation.empty())
     return make_error(Errc::kInvalidArgument, "no navigation file among the inputs");
-  if (options.mode != Mode::kSpp && summary.base.empty()) {
+  if ((options.mode == Mode::kRtd || options.mode == Mode::kRtk) && summary.base.empty()) {
     return make_error(Errc::kInvalidArgument,
                       "--mode {} needs a second observation file, the base (rover first)",
                       options.mode == Mode::kRtd ? "rtd" : "rtk");
@@ -352,6 +354,9 @@ Result<RunSummary> run(const PosOptions& options) {
                       "SP3 orbits are centres of mass: give the satellite antenna offsets "
                       "(--antex FILE) or use them as they are (--missing-sat-antenna com)");
   }
+  if (options.mode == Mode::kPpp && (options.sp3.empty() || options.clock.empty()))
+    return make_error(Errc::kInvalidArgument,
+                      "--mode ppp needs precise orbits and clocks (--sp3 FILE --clk FILE)");
   if (options.sp3.empty() && (!options.clock.empty() || !options.antex.empty()))
     return make_error(Errc::kInvalidArgument,
                       "clock or ANTEX files given without SP3 orbits (--sp3)");
@@ -367,7 +372,7 @@ Result<RunSummary> run(const PosOptions& options) {
   if (!reader.ok())
     return reader.error();
   std::unique_ptr<rinex::ObsReader> base_reader;
-  const bool differential = options.mode != Mode::kSpp;
+  const bool differential = options.mode == Mode::kRtd || options.mode == Mode::kRtk;
   if (differential) {
     auto opened = rinex::ObsReader::open(summary.base);
     if (!opened.ok())
@@ -397,7 +402,9 @@ Result<RunSummary> run(const PosOptions& options) {
   header.input_files = options.inputs;
   header.pos_mode = options.mode == Mode::kRtd   ? "DGPS"
                     : options.mode == Mode::kRtk ? (options.rtk.kinematic ? "Kinematic" : "Static")
-                                                 : "Single";
+                    : options.mode == Mode::kPpp
+                        ? (options.ppp.kinematic ? "PPP Kinematic" : "PPP Static")
+                        : "Single";
   if (differential)
     header.reference_position_ecef_m = summary.base_position;
   header.elevation_mask_deg = options.spp.elevation_mask_rad * 180.0 / 3.14159265358979323846;
@@ -409,12 +416,15 @@ Result<RunSummary> run(const PosOptions& options) {
     header.other.emplace_back("amb res", options.rtk.ambiguity_resolution
                                              ? "continuous, MLAMBDA, partial"
                                              : std::string("off"));
+  } else if (options.mode == Mode::kPpp) {
+    header.other.emplace_back("freqs", "L1+L2 / E1+E5a, uncombined, ionosphere estimated");
   } else {
     header.other.emplace_back("freqs", options.spp.frequencies == gnss::SppFrequencies::kSingle
                                            ? "L1"
                                            : "L1+L2 (ionosphere-free)");
   }
-  const bool smoothing_on = options.smoothing_s > 0.0 && options.mode != Mode::kRtk;
+  const bool smoothing_on =
+      options.smoothing_s > 0.0 && options.mode != Mode::kRtk && options.mode != Mode::kPpp;
   header.other.emplace_back("smoothing", smoothing_on
                                              ? fmt::format("carrier, {:g} s", options.smoothing_s)
                                              : std::string("off"));
@@ -481,6 +491,36 @@ Result<RunSummary> run(const PosOptions& options) {
     if (!created.ok())
       return created.error();
     rtk = std::move(*created);
+  }
+  std::unique_ptr<gnss::PppSolver> ppp;
+  AntennaSet receiver_antennas;
+  if (options.mode == Mode::kPpp) {
+    gnss::PppConfig ppp_config = options.ppp;
+    const rinex::ObsHeader& h = (*reader)->header();
+    // ANTENNA: DELTA H/E/N -> east, north, up.
+    ppp_config.arp_enu_m =
+        Eigen::Vector3d(h.station.antenna_delta_hen_m[1], h.station.antenna_delta_hen_m[2],
+                        h.station.antenna_delta_hen_m[0]);
+    if (!options.receiver_antex.empty()) {
+      auto atx = products::read_antex_file(options.receiver_antex);
+      if (!atx.ok())
+        return atx.error();
+      receiver_antennas = std::move(atx->antennas);
+    }
+    const Antenna* rcv = receiver_antennas.receiver_by_name(h.station.antenna_type, true);
+    if (rcv == nullptr)
+      rcv = antennas.receiver_by_name(h.station.antenna_type, true);
+    if (rcv == nullptr && (!options.receiver_antex.empty() || !options.antex.empty()))
+      return make_error(Errc::kNotFound,
+                        "{}: antenna '{}' (ANT # / TYPE) is in none of the ANTEX files",
+                        summary.rover, h.station.antenna_type);
+    ppp_config.receiver_antenna = rcv;
+    summary.receiver_antenna = rcv != nullptr ? rcv->type : std::string();
+    ppp_config.satellite_antennas = &antennas;
+    auto created = gnss::PppSolver::create(ppp_config, precise);
+    if (!created.ok())
+      return created.error();
+    ppp = std::move(*created);
   }
   gnss::CodeSmootherConfig smoothing;
   smoothing.window_s = std::max(options.smoothing_s, 1.0);
@@ -587,6 +627,38 @@ Result<RunSummary> run(const PosOptions& options) {
         continue;
       }
       sol = solver.solve_differential(*epoch, *base_epoch, summary.base_position, states, iono);
+    } else if (options.mode == Mode::kPpp) {
+      // The SPP solution (ionosphere-free code) seeds the first epoch.
+      sol = solver.solve(*epoch, states, iono);
+      if (!summary.first_epoch)
+        summary.first_epoch = epoch->time;
+      auto r = ppp->update(*epoch, sol.ok() ? sol.position_ecef_m : Eigen::Vector3d::Zero());
+      if (!r.ok())
+        return make_error(r.error().code(), "{}: epoch {:.1f}: {}", summary.rover,
+                          static_cast<double>(epoch->time.ns()) * 1e-9, r.error().message());
+      const double epoch_s = seconds_since(t_solve);
+      summary.solve_s += epoch_s;
+      epoch_times.push_back(r->epoch_time_s);
+      if (!r->ok()) {
+        ++summary.by_status[static_cast<std::size_t>(gnss::SppStatus::kTooFewSatellites)];
+        if (summary.first_unsolved.size() < RunSummary::kMaxListedUnsolved)
+          summary.first_unsolved.push_back({epoch->time, "ppp: too few satellites"});
+        continue;
+      }
+      NavSolution out;
+      out.time = r->time;
+      out.quality = SolutionQuality::kPpp;
+      out.position_ecef_m = r->position_ecef_m;
+      out.position_cov_ecef_m2 = r->position_cov_ecef_m2;
+      out.num_satellites = r->num_satellites;
+      ++summary.floated;
+      GICI_RETURN_IF_ERROR((*writer)->write(out, 0.0));
+      ++summary.solutions;
+      if (options.progress && Clock::now() - last_progress > std::chrono::milliseconds(100)) {
+        last_progress = Clock::now();
+        draw_progress(summary.epochs, total_epochs, summary.solutions, epoch->time);
+      }
+      continue;
     } else {
       sol = solver.solve(*epoch, states, iono);
       if (options.on_spp_epoch)
@@ -620,9 +692,13 @@ Result<RunSummary> run(const PosOptions& options) {
     std::fputc('\n', stderr);
   }
   GICI_RETURN_IF_ERROR((*writer)->close());
+  if (ppp)
+    summary.ppp = ppp->counters();
   if (rtk) {
     summary.rtk = rtk->counters();
     summary.rtk_graph = rtk->graph().counters();
+  }
+  if (rtk || ppp) {
     if (!epoch_times.empty()) {
       std::sort(epoch_times.begin(), epoch_times.end());
       const auto rank = [&](double q) {
@@ -697,6 +773,23 @@ std::string format_summary(const RunSummary& s, const PosOptions& options) {
         c.ar_attempts, c.ar_failed, c.fix_check_rejected, c.covariance_failed);
     out += fmt::format("  rtk: time per epoch median {:.3f} ms, p99 {:.3f} ms, max {:.3f} ms\n",
                        1e3 * s.epoch_median_s, 1e3 * s.epoch_p99_s, 1e3 * s.epoch_max_s);
+  }
+  if (options.mode == Mode::kPpp) {
+    const gnss::PppCounters& c = s.ppp;
+    out += fmt::format(
+        "  ppp: {} ({}), receiver antenna {}\n", options.ppp.kinematic ? "kinematic" : "static",
+        options.ppp.use_galileo ? (options.ppp.use_gps ? "GPS+Galileo" : "Galileo") : "GPS",
+        s.receiver_antenna.empty() ? std::string("none (no PCO/PCV)") : s.receiver_antenna);
+    out += fmt::format(
+        "  ppp: satellite-epochs left out: no orbit/clock {}, no satellite antenna {}, eclipse "
+        "{}, below mask {}, missing signals {}\n",
+        c.no_state, c.no_antenna, c.eclipse, c.below_mask, c.missing_signals);
+    out += fmt::format(
+        "  ppp: outliers code {} phase {}; slip resets {}, gap resets {}, ambiguities added {}\n",
+        c.code_outliers, c.phase_outliers, c.slip_resets, c.gap_resets, c.ambiguities_added);
+    out +=
+        fmt::format("  ppp: filter time per epoch median {:.3f} ms, p99 {:.3f} ms, max {:.3f} ms\n",
+                    1e3 * s.epoch_median_s, 1e3 * s.epoch_p99_s, 1e3 * s.epoch_max_s);
   }
   const double per_epoch_us = s.epochs > 0 ? 1e6 * s.total_s / static_cast<double>(s.epochs) : 0.0;
   const double solve_us = s.epochs > 0 ? 1e6 * s.solve_s / static_cast<double>(s.epochs) : 0.0;

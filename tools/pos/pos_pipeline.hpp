@@ -12,6 +12,7 @@
 
 #include "gici/core/ids.hpp"
 #include "gici/core/result.hpp"
+#include "gici/estimator/gnss/ppp.hpp"
 #include "gici/estimator/gnss/precise_orbit.hpp"
 #include "gici/estimator/gnss/rtk.hpp"
 #include "gici/estimator/gnss/spp.hpp"
@@ -19,7 +20,7 @@
 
 namespace gici::pos {
 
-enum class Mode : std::uint8_t { kSpp, kRtd, kRtk };
+enum class Mode : std::uint8_t { kSpp, kRtd, kRtk, kPpp };
 
 // pos: RTKLIB .pos; nmea: GGA, RMC and GST per solution; tum: TUM trajectory
 // (GPST seconds, ENU about the base position in rtd mode, else about the
@@ -37,6 +38,12 @@ struct PosOptions {
   // RTK: an ANTEX file with the rover's and the base's antennas (by the
   // headers' ANT # / TYPE): their phase-centre offsets are applied.
   std::string receiver_antex;
+  // PPP (--mode ppp): one observation file, SP3 and clock files; the ANTEX
+  // files (--antex, and --rcv-antex) give the satellite antennas and the
+  // receiver antenna (by the header's ANT # / TYPE; its PCO and PCV); the
+  // header's ANTENNA: DELTA H/E/N is applied. Mask, systems (GPS, Galileo)
+  // and static/kinematic follow the options above.
+  gnss::PppConfig ppp;
   double smoothing_s = 300.0;  // carrier smoothing window, 0 = off
   std::vector<SatId> excluded;
   // RTD: the base's position; absent = the base file's APPROX POSITION XYZ.
@@ -103,6 +110,8 @@ struct RunSummary {
   // the estimator (RtkSolver::update, including the SPP seed).
   gnss::RtkCounters rtk;
   graph::GraphCounters rtk_graph;  // the RTK graph's solves (budget stops, solve times)
+  gnss::PppCounters ppp;
+  std::string receiver_antenna;  // ppp: the ANTEX entry used ("" none)
   std::uint64_t fixed = 0;
   std::uint64_t floated = 0;
   std::optional<GpsTime> first_fix;

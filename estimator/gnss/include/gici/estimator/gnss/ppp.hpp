@@ -1,0 +1,193 @@
+// Precise point positioning (PPP), undifferenced and uncombined, float.
+//
+// A sequential extended Kalman filter, not the sliding-window graph of RTK
+// (rtk.hpp): a PPP ambiguity lives for hours (a whole pass), so a window of a
+// few epochs would hold nothing but marginalisation priors, and a window long
+// enough to converge on would cost seconds per epoch; the filter keeps the
+// same information in one covariance matrix at a few tens of microseconds per
+// epoch. The filter is sized once (create()) and allocates nothing per epoch.
+//
+// States (metres): receiver position (ECEF, of the marker), one receiver
+// clock per system (GPS, Galileo; white noise: re-initialised every epoch
+// around the mean code residual), the zenith wet delay (random walk), and
+// per satellite a slant ionospheric delay on the first frequency (random
+// walk) and one float ambiguity per frequency (constant; reset on a slip).
+// Static mode: the position is constant; kinematic: white noise (the
+// position is re-initialised with kinematic_position_sigma_m every epoch).
+//
+// Observations per satellite, frequency f (GPS L1/L2: code C1W|C1C, C2W|C2L;
+// phase L1C|L1W, L2W|L2L. Galileo E1/E5a: C1C/L1C, C5Q/L5Q):
+//   P_f     = rho_f + c dt_r - c dT^s + m_h ZHD + m_w ZWD + g_f I + e
+//   L_f l_f = rho_f + c dt_r - c dT^s + m_h ZHD + m_w ZWD - g_f I + B_f + l_f w + e
+// with g_f = (f_1 / f_f)^2, l_f the wavelength, w the phase wind-up (cycles),
+// B_f the float ambiguity (m). The satellite code biases of the precise
+// clocks (referred to the ionosphere-free code pair) follow g_f and enter the
+// slant ionosphere; the receiver's enter the clock and the ionosphere; their
+// phase counterparts enter the ambiguities. rho_f is the range between the
+// satellite antenna phase centre of frequency f (SP3 centre of mass + ANTEX
+// offset in the nominal yaw attitude, precise_orbit.hpp; plus the satellite
+// PCV at the nadir angle) and the receiver phase centre (marker + solid
+// earth tide + ARP offset (RINEX ANTENNA: DELTA H/E/N) + receiver ANTEX PCO,
+// plus the receiver PCV at zenith and azimuth), with the Sagnac and Shapiro
+// terms. Clocks: RINEX clock with the relativistic -2 r.v / c^2.
+// Troposphere: Saastamoinen hydrostatic zenith delay of a standard
+// atmosphere, Niell hydrostatic and wet mapping (atmosphere.hpp). Weights:
+// sigma^2 = s^2 (1 + 1 / sin^2 el) (code_sigma_m, phase_sigma_m).
+//
+// Excluded (counted): satellites without an ANTEX satellite entry (the
+// PreciseStates option decides), in the Earth's shadow or less than
+// eclipse_exclusion after it (yaw manoeuvres), below the mask, without both
+// frequencies' code and phase.
+//
+// Slips: CycleSlipDetector (cycle_slip.hpp: LLI, gap, geometry-free,
+// Melbourne-Wuebbena) on the epoch; a flagged satellite's ambiguities are
+// reset. A satellite unseen for longer than max_gap_s loses all its states.
+// Outliers: innovation test per measurement (innovation above outlier_sigma
+// times its predicted standard deviation and above code_outlier_min_m /
+// phase_outlier_min_m): the measurement is left out, and a phase outlier's
+// ambiguity is reset.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <memory>
+
+#include "gici/core/antenna_model.hpp"
+#include "gici/core/gnss_obs.hpp"
+#include "gici/core/ids.hpp"
+#include "gici/core/result.hpp"
+#include "gici/core/time.hpp"
+#include "gici/estimator/gnss/precise_orbit.hpp"
+
+namespace gici::gnss {
+
+// Satellite slots of the filter: GPS PRN 1-32, then Galileo 1-36.
+inline constexpr int kPppMaxSatellites = 68;
+inline constexpr int kPppNumClocks = 2;  // GPS, Galileo
+inline constexpr int kPppBaseStates = 3 + kPppNumClocks + 1;
+inline constexpr int kPppMaxStates = kPppBaseStates + 3 * kPppMaxSatellites;
+
+struct PppConfig {
+  // GPS and Galileo are supported; other systems are ignored.
+  bool use_gps = true;
+  bool use_galileo = false;
+  double elevation_mask_rad = 10.0 * 3.14159265358979323846 / 180.0;
+  bool kinematic = true;
+  double code_sigma_m = 0.3;
+  double phase_sigma_m = 0.003;
+  double initial_position_sigma_m = 100.0;
+  double kinematic_position_sigma_m = 100.0;
+  double clock_sigma_m = 300.0;  // about the epoch's mean code residual
+  double zwd_initial_sigma_m = 0.3;
+  double zwd_psd_m2_s = 1e-8;  // random walk (0.1 mm / sqrt(s))
+  double iono_initial_sigma_m = 10.0;
+  double iono_psd_m2_s = 4e-6;  // random walk (2 mm / sqrt(s)) on the first frequency
+  double ambiguity_initial_sigma_m = 30.0;
+  double max_gap_s = 120.0;
+  double outlier_sigma = 5.0;
+  double code_outlier_min_m = 3.0;
+  double phase_outlier_min_m = 0.05;
+  // Satellites sunlit for less than this after the Earth's shadow are left out.
+  double eclipse_exclusion_s = 1800.0;
+  bool solid_tide = true;
+  bool windup = true;
+  // Receiver antenna: ARP above the marker (east, north, up, m) and the
+  // ANTEX entry (PCO and PCV; null: none). Satellite PCV: the ANTEX set
+  // (null: none). Both must outlive the solver.
+  Eigen::Vector3d arp_enu_m = Eigen::Vector3d::Zero();
+  const Antenna* receiver_antenna = nullptr;
+  const AntennaSet* satellite_antennas = nullptr;
+};
+
+enum class PppStatus : std::uint8_t { kNone, kFloat };
+
+struct PppSolution {
+  GpsTime time;
+  PppStatus status = PppStatus::kNone;
+  Eigen::Vector3d position_ecef_m = Eigen::Vector3d::Zero();  // marker
+  Eigen::Matrix3d position_cov_ecef_m2 = Eigen::Matrix3d::Zero();
+  double zwd_m = 0.0;
+  double clock_m = 0.0;  // GPS receiver clock (or Galileo's without GPS)
+  int num_satellites = 0;
+  int num_code = 0;
+  int num_phase = 0;
+  double epoch_time_s = 0.0;  // wall time of update()
+  [[nodiscard]] bool ok() const noexcept { return status != PppStatus::kNone; }
+};
+
+struct PppCounters {
+  std::uint64_t epochs = 0;
+  std::uint64_t solved = 0;
+  std::uint64_t too_few = 0;
+  std::uint64_t no_state = 0;         // satellite-epochs: no orbit/clock at the time
+  std::uint64_t no_antenna = 0;       // satellite-epochs: no satellite antenna offset
+  std::uint64_t eclipse = 0;          // satellite-epochs in or just after the shadow
+  std::uint64_t below_mask = 0;       // satellite-epochs
+  std::uint64_t missing_signals = 0;  // satellite-epochs without both code and phase pairs
+  std::uint64_t code_outliers = 0;
+  std::uint64_t phase_outliers = 0;
+  std::uint64_t slip_resets = 0;  // satellites whose ambiguities the detector reset
+  std::uint64_t gap_resets = 0;   // satellites that lost their states (unseen)
+  std::uint64_t ambiguities_added = 0;
+};
+
+// One row of the observation model: the modelled value at the linearisation
+// point and its partial derivatives (also used by the tests of the model).
+struct PppModelInput {
+  Eigen::Vector3d sat_pco_ecef_m = Eigen::Vector3d::Zero();  // phase centre (ECEF)
+  Eigen::Vector3d receiver_marker_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d receiver_offset_ecef_m = Eigen::Vector3d::Zero();  // tide + ARP + PCO
+  double clock_m = 0.0;
+  double sat_clock_m = 0.0;
+  double zhd_m = 0.0;
+  double zwd_m = 0.0;
+  double map_h = 1.0;
+  double map_w = 1.0;
+  double iono_m = 0.0;  // slant, first frequency
+  double gamma = 1.0;   // (f1 / f)^2
+  double ambiguity_m = 0.0;
+  double windup_m = 0.0;
+  double pcv_m = 0.0;  // receiver + satellite PCV
+  bool phase = false;
+};
+struct PppModelRow {
+  double value_m = 0.0;
+  Eigen::Vector3d d_position = Eigen::Vector3d::Zero();
+  double d_clock = 0.0;
+  double d_zwd = 0.0;
+  double d_iono = 0.0;
+  double d_ambiguity = 0.0;
+};
+// The observation model above (geometric range + Sagnac + Shapiro + the
+// terms of the input) and its Jacobian with respect to the marker position,
+// clock, ZWD, slant ionosphere and ambiguity (mapping functions held fixed).
+PppModelRow ppp_observation_model(const PppModelInput& in) noexcept;
+
+class PppSolver {
+ public:
+  // `states` must outlive the solver.
+  static Result<std::unique_ptr<PppSolver>> create(const PppConfig& config,
+                                                   const PreciseStates& states);
+  ~PppSolver();
+  PppSolver(const PppSolver&) = delete;
+  PppSolver& operator=(const PppSolver&) = delete;
+
+  // One epoch. approx: a position within some tens of metres (SPP) for the
+  // first epoch (later epochs use the filter's own). Errors only for broken
+  // input (a non-finite approximate position); too few satellites is a
+  // solution with status kNone.
+  Result<PppSolution> update(const ObsEpoch& epoch, const Eigen::Vector3d& approx_position_ecef_m);
+
+  [[nodiscard]] const PppCounters& counters() const noexcept { return counters_; }
+  [[nodiscard]] const PppConfig& config() const noexcept { return config_; }
+
+ private:
+  struct Impl;
+  PppSolver(const PppConfig& config, const PreciseStates& states);
+  PppConfig config_;
+  PppCounters counters_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace gici::gnss

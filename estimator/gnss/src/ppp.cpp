@@ -1,0 +1,570 @@
+#include "gici/estimator/gnss/ppp.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "gici/core/constants.hpp"
+#include "gici/core/geodesy.hpp"
+#include "gici/estimator/gnss/atmosphere.hpp"
+#include "gici/estimator/gnss/cycle_slip.hpp"
+#include "gici/estimator/gnss/ppp_models.hpp"
+
+namespace gici::gnss {
+namespace {
+
+constexpr int kPos = 0;
+constexpr int kClock = 3;  // + system index (0 GPS, 1 Galileo)
+constexpr int kZwd = 3 + kPppNumClocks;
+
+int sat_slot(SatId sat) noexcept {
+  if (sat.system == GnssSystem::kGps && sat.prn >= 1 && sat.prn <= 32)
+    return sat.prn - 1;
+  if (sat.system == GnssSystem::kGalileo && sat.prn >= 1 && sat.prn <= 36)
+    return 32 + sat.prn - 1;
+  return -1;
+}
+int clock_index(GnssSystem s) noexcept {
+  return s == GnssSystem::kGps ? 0 : 1;
+}
+constexpr int iono_state(int slot) noexcept {
+  return kPppBaseStates + 3 * slot;
+}
+constexpr int amb_state(int slot, int f) noexcept {
+  return kPppBaseStates + 3 * slot + 1 + f;
+}
+
+struct Bands {
+  int band[2];
+  SignalCode code[2][2];   // [frequency][preference]
+  SignalCode phase[2][2];  // [frequency][preference]
+};
+const Bands& bands_of(GnssSystem s) noexcept {
+  static const Bands kGps{{1, 2},
+                          {{{1, 'W'}, {1, 'C'}}, {{2, 'W'}, {2, 'L'}}},
+                          {{{1, 'C'}, {1, 'W'}}, {{2, 'W'}, {2, 'L'}}}};
+  static const Bands kGalileo{{1, 5},
+                              {{{1, 'C'}, {1, 'X'}}, {{5, 'Q'}, {5, 'X'}}},
+                              {{{1, 'C'}, {1, 'X'}}, {{5, 'Q'}, {5, 'X'}}}};
+  return s == GnssSystem::kGps ? kGps : kGalileo;
+}
+
+const SignalObs* pick(const SatObs& obs, const SignalCode (&prefs)[2],
+                      SignalObs::Flag flag) noexcept {
+  for (const SignalCode c : prefs) {
+    const SignalObs* s = obs.find(c);
+    if (s != nullptr && s->has(flag))
+      return s;
+  }
+  return nullptr;
+}
+
+// One scalar measurement: sparse row (at most 7 entries).
+struct Measurement {
+  std::array<int, 7> index{};
+  std::array<double, 7> value{};
+  int n = 0;
+  double residual_m = 0.0;  // observed - modelled at the prediction
+  double variance_m2 = 0.0;
+  int slot = -1;
+  int frequency = 0;
+  bool phase = false;
+  void add(int i, double v) noexcept {
+    index[static_cast<std::size_t>(n)] = i;
+    value[static_cast<std::size_t>(n)] = v;
+    ++n;
+  }
+};
+
+constexpr int kMaxMeasurements = 4 * kPppMaxSatellites;
+
+}  // namespace
+
+PppModelRow ppp_observation_model(const PppModelInput& in) noexcept {
+  PppModelRow row;
+  const Eigen::Vector3d rx = in.receiver_marker_m + in.receiver_offset_ecef_m;
+  const Eigen::Vector3d d = in.sat_pco_ecef_m - rx;
+  const double range = d.norm();
+  const Eigen::Vector3d e = d / range;
+  const double iono_sign = in.phase ? -1.0 : 1.0;
+  row.value_m = range + sagnac_correction_m(in.sat_pco_ecef_m, rx) +
+                shapiro_delay_m(in.sat_pco_ecef_m, rx) + in.clock_m - in.sat_clock_m +
+                in.map_h * in.zhd_m + in.map_w * in.zwd_m + iono_sign * in.gamma * in.iono_m +
+                in.pcv_m;
+  if (in.phase)
+    row.value_m += in.ambiguity_m + in.windup_m;
+  // d(range)/d(rx) = -e; the Sagnac term w/c (xs yr - ys xr) adds w/c (-ys, xs, 0).
+  const double w_c = wgs84::kEarthRotation_rad_s / kSpeedOfLight_m_s;
+  row.d_position = -e + w_c * Eigen::Vector3d(-in.sat_pco_ecef_m.y(), in.sat_pco_ecef_m.x(), 0.0);
+  row.d_clock = 1.0;
+  row.d_zwd = in.map_w;
+  row.d_iono = iono_sign * in.gamma;
+  row.d_ambiguity = in.phase ? 1.0 : 0.0;
+  return row;
+}
+
+struct PppSolver::Impl {
+  const PreciseStates* states = nullptr;
+  Eigen::VectorXd x;
+  Eigen::MatrixXd p;
+  std::array<bool, kPppMaxStates> active{};
+  std::array<int, kPppMaxStates> active_list{};
+  int num_active = 0;
+  std::array<GpsTime, kPppMaxSatellites> last_seen{};
+  std::array<bool, kPppMaxSatellites> seen{};
+  std::array<WindUpState, kPppMaxSatellites> windup{};
+  std::array<EclipseState, kPppMaxSatellites> eclipse{};
+  std::unique_ptr<CycleSlipDetector> slips;
+  SlipFlags flags;
+  std::array<Measurement, kMaxMeasurements> meas{};
+  std::array<double, kPppMaxStates> h{};
+  std::array<double, kPppMaxStates> dx{};
+  bool initialized = false;
+  GpsTime last_time{};
+  bool have_solution = false;
+
+  void deactivate(int i) {
+    p.row(i).setZero();
+    p.col(i).setZero();
+    x(i) = 0.0;
+    active[static_cast<std::size_t>(i)] = false;
+  }
+  void activate(int i, double value, double sigma) {
+    p.row(i).setZero();
+    p.col(i).setZero();
+    x(i) = value;
+    p(i, i) = sigma * sigma;
+    active[static_cast<std::size_t>(i)] = true;
+  }
+  void rebuild_active() {
+    num_active = 0;
+    for (int i = 0; i < kPppMaxStates; ++i) {
+      if (active[static_cast<std::size_t>(i)])
+        active_list[static_cast<std::size_t>(num_active++)] = i;
+    }
+  }
+};
+
+PppSolver::PppSolver(const PppConfig& config, const PreciseStates& states)
+    : config_(config), impl_(std::make_unique<Impl>()) {
+  impl_->states = &states;
+  impl_->x = Eigen::VectorXd::Zero(kPppMaxStates);
+  impl_->p = Eigen::MatrixXd::Zero(kPppMaxStates, kPppMaxStates);
+  CycleSlipConfig slip;
+  slip.max_gap_s = config.max_gap_s;
+  // 30 s data: the geometry-free combination moves by the ionosphere's
+  // change; 0.1 m + 4 mm/s leaves room for a disturbed ionosphere.
+  slip.gf_rate_m_s = 0.004;
+  // The Doppler test integrates the Doppler over the interval; over 30 s the
+  // receiver's Doppler noise and the satellite's acceleration make that
+  // cycles off: it is not used (the geometry-free and Melbourne-Wuebbena
+  // tests and the LLI remain).
+  slip.doppler_tol_cycles = 1e12;
+  impl_->slips = std::make_unique<CycleSlipDetector>(slip);
+}
+
+PppSolver::~PppSolver() = default;
+
+Result<std::unique_ptr<PppSolver>> PppSolver::create(const PppConfig& config,
+                                                     const PreciseStates& states) {
+  if (!config.use_gps && !config.use_galileo)
+    return make_error(Errc::kInvalidArgument, "ppp: no system (GPS or Galileo) enabled");
+  if (!(config.code_sigma_m > 0.0) || !(config.phase_sigma_m > 0.0))
+    return make_error(Errc::kInvalidArgument, "ppp: code and phase sigmas must be positive");
+  if (!(config.max_gap_s > 0.0))
+    return make_error(Errc::kInvalidArgument, "ppp: max_gap_s must be positive");
+  return std::unique_ptr<PppSolver>(new PppSolver(config, states));
+}
+
+Result<PppSolution> PppSolver::update(const ObsEpoch& epoch,
+                                      const Eigen::Vector3d& approx_position_ecef_m) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  Impl& m = *impl_;
+  ++counters_.epochs;
+  PppSolution sol;
+  sol.time = epoch.time;
+  if (!approx_position_ecef_m.allFinite())
+    return make_error(Errc::kInvalidArgument, "ppp: approximate position is not finite");
+
+  // ---- Prediction.
+  const double dt = m.initialized ? (epoch.time - m.last_time).to_seconds() : 0.0;
+  if (!m.initialized) {
+    if (approx_position_ecef_m.norm() < 6.0e6) {
+      ++counters_.too_few;
+      return sol;  // no seed yet
+    }
+    for (int k = 0; k < 3; ++k)
+      m.activate(kPos + k, approx_position_ecef_m(k), config_.initial_position_sigma_m);
+    const Geodetic g = ecef_to_geodetic(approx_position_ecef_m);
+    const ZenithDelays z = saastamoinen_zenith(g.lat_rad, g.h_m, standard_atmosphere(g.h_m));
+    m.activate(kZwd, z.wet_m, config_.zwd_initial_sigma_m);
+    m.initialized = true;
+  } else {
+    if (config_.kinematic) {
+      const Eigen::Vector3d seed =
+          m.have_solution ? Eigen::Vector3d(m.x.segment<3>(kPos)) : approx_position_ecef_m;
+      for (int k = 0; k < 3; ++k)
+        m.activate(kPos + k, seed(k), config_.kinematic_position_sigma_m);
+    }
+    const double step = std::max(dt, 0.0);
+    m.p(kZwd, kZwd) += config_.zwd_psd_m2_s * step;
+    for (int s = 0; s < kPppMaxSatellites; ++s) {
+      const int io = iono_state(s);
+      if (m.active[static_cast<std::size_t>(io)])
+        m.p(io, io) += config_.iono_psd_m2_s * step;
+    }
+  }
+  m.last_time = epoch.time;
+
+  // Satellites unseen for too long lose their states.
+  for (int s = 0; s < kPppMaxSatellites; ++s) {
+    if (m.seen[static_cast<std::size_t>(s)] &&
+        (epoch.time - m.last_seen[static_cast<std::size_t>(s)]).to_seconds() > config_.max_gap_s) {
+      m.deactivate(iono_state(s));
+      m.deactivate(amb_state(s, 0));
+      m.deactivate(amb_state(s, 1));
+      m.seen[static_cast<std::size_t>(s)] = false;
+      m.windup[static_cast<std::size_t>(s)] = WindUpState{};
+      ++counters_.gap_resets;
+    }
+  }
+
+  m.slips->update(epoch, &m.flags);
+
+  // ---- Models at the prediction.
+  const Eigen::Vector3d marker = m.x.segment<3>(kPos);
+  const Geodetic geo = ecef_to_geodetic(marker);
+  const SunMoon sun_moon = sun_moon_ecef(epoch.time);
+  Eigen::Vector3d rx_offset = enu_to_ecef_vector(config_.arp_enu_m, geo);
+  if (config_.solid_tide)
+    rx_offset += solid_tide_displacement_m(marker, sun_moon.sun_m, sun_moon.moon_m);
+  const ZenithDelays zenith =
+      saastamoinen_zenith(geo.lat_rad, geo.h_m, standard_atmosphere(geo.h_m));
+  const Eigen::Matrix3d r_enu_ecef = rotation_ecef_to_enu(geo);
+
+  int nm = 0;
+  // Code residuals without the receiver clock, per system, for the clock seed.
+  std::array<std::array<double, kPppMaxSatellites>, kPppNumClocks> clock_samples{};
+  std::array<int, kPppNumClocks> num_clock_samples{};
+  std::array<bool, kPppMaxSatellites> used{};
+  for (const SatObs& obs : epoch.view()) {
+    const SatId sat = obs.sat;
+    const bool wanted = (sat.system == GnssSystem::kGps && config_.use_gps) ||
+                        (sat.system == GnssSystem::kGalileo && config_.use_galileo);
+    const int slot = sat_slot(sat);
+    if (!wanted || slot < 0)
+      continue;
+    const auto su = static_cast<std::size_t>(slot);
+    const Bands& b = bands_of(sat.system);
+    const SignalObs* code[2];
+    const SignalObs* phase[2];
+    for (int f = 0; f < 2; ++f) {
+      code[f] = pick(obs, b.code[f], SignalObs::kHasCode);
+      phase[f] = pick(obs, b.phase[f], SignalObs::kHasPhase);
+    }
+    if (code[0] == nullptr || code[1] == nullptr || phase[0] == nullptr || phase[1] == nullptr) {
+      ++counters_.missing_signals;
+      continue;
+    }
+    double freq[2], lambda[2], gamma[2];
+    bool freq_ok = true;
+    for (int f = 0; f < 2; ++f) {
+      auto hz = carrier_frequency_hz(sat.system, b.band[f], 0);
+      freq_ok = freq_ok && hz.ok();
+      freq[f] = hz.ok() ? *hz : 1.0;
+      lambda[f] = kSpeedOfLight_m_s / freq[f];
+    }
+    if (!freq_ok)
+      continue;
+    gamma[0] = 1.0;
+    gamma[1] = (freq[0] / freq[1]) * (freq[0] / freq[1]);
+
+    // Transmission time and satellite state.
+    GpsTime t_tx = epoch.time - Duration::from_seconds(code[0]->pseudorange_m / kSpeedOfLight_m_s);
+    auto first = m.states->centre_of_mass_state(sat, t_tx);
+    if (!first.ok()) {
+      ++counters_.no_state;
+      continue;
+    }
+    t_tx = t_tx - Duration::from_seconds(first->clock_s);
+    auto com = m.states->centre_of_mass_state(sat, t_tx);
+    if (!com.ok()) {
+      ++counters_.no_state;
+      continue;
+    }
+    Eigen::Vector3d pc[2];
+    bool antenna_ok = true;
+    for (int f = 0; f < 2; ++f) {
+      auto off = m.states->antenna_offset_ecef_m(sat, t_tx, com->position_m, b.band[f], 0);
+      antenna_ok = antenna_ok && off.ok();
+      pc[f] = com->position_m + (off.ok() ? *off : Eigen::Vector3d(Eigen::Vector3d::Zero()));
+    }
+    if (!antenna_ok) {
+      ++counters_.no_antenna;
+      continue;
+    }
+    const EclipsePhase ecl =
+        eclipse_phase(com->position_m, sun_moon.sun_m, epoch.time, m.eclipse[su],
+                      Duration::from_seconds(config_.eclipse_exclusion_s));
+    if (ecl != EclipsePhase::kSunlit) {
+      ++counters_.eclipse;
+      continue;
+    }
+    const Eigen::Vector3d rx_arp = marker + rx_offset;
+    const AzEl azel = azimuth_elevation(pc[0], rx_arp, geo);
+    if (azel.elevation_rad < config_.elevation_mask_rad) {
+      ++counters_.below_mask;
+      continue;
+    }
+    const double sin_el = std::sin(azel.elevation_rad);
+    const MappingFactors map = niell_mapping(geo, azel.elevation_rad, epoch.time);
+    // Nadir angle at the satellite: between the direction to the Earth's
+    // centre and the direction to the receiver.
+    const double nadir = std::acos(std::clamp(
+        (-com->position_m.normalized()).dot((rx_arp - com->position_m).normalized()), -1.0, 1.0));
+    const Antenna* sat_antenna = config_.satellite_antennas != nullptr
+                                     ? config_.satellite_antennas->satellite(sat, t_tx)
+                                     : nullptr;
+    double windup_cycles = 0.0;
+    if (config_.windup)
+      windup_cycles = phase_windup_cycles(com->position_m, sun_moon.sun_m, rx_arp, m.windup[su]);
+
+    // Slips: a flagged phase resets both ambiguities of the satellite.
+    const std::uint8_t slip0 = m.flags.of(epoch, sat, phase[0]->code);
+    const std::uint8_t slip1 = m.flags.of(epoch, sat, phase[1]->code);
+    if ((slip0 | slip1) != 0 && (m.active[static_cast<std::size_t>(amb_state(slot, 0))] ||
+                                 m.active[static_cast<std::size_t>(amb_state(slot, 1))])) {
+      m.deactivate(amb_state(slot, 0));
+      m.deactivate(amb_state(slot, 1));
+      ++counters_.slip_resets;
+    }
+    // Ionosphere and ambiguities of a new satellite.
+    const int io = iono_state(slot);
+    if (!m.active[static_cast<std::size_t>(io)]) {
+      const double i0 = (code[1]->pseudorange_m - code[0]->pseudorange_m) / (gamma[1] - 1.0);
+      m.activate(io, i0, config_.iono_initial_sigma_m);
+    }
+    for (int f = 0; f < 2; ++f) {
+      const int a = amb_state(slot, f);
+      if (!m.active[static_cast<std::size_t>(a)]) {
+        const double b0 = phase[f]->carrier_cycles * lambda[f] - code[f]->pseudorange_m +
+                          2.0 * gamma[f] * m.x(io) - lambda[f] * windup_cycles;
+        m.activate(a, b0, config_.ambiguity_initial_sigma_m);
+        ++counters_.ambiguities_added;
+      }
+    }
+    m.last_seen[su] = epoch.time;
+    m.seen[su] = true;
+    used[su] = true;
+
+    const int ci = clock_index(sat.system);
+    const int clock_state = kClock + ci;
+    for (int f = 0; f < 2; ++f) {
+      // Receiver phase centre: ANTEX PCO (north, east, up) and PCV.
+      Eigen::Vector3d pco_ecef = Eigen::Vector3d::Zero();
+      double pcv = 0.0;
+      if (config_.receiver_antenna != nullptr) {
+        AntennaFrequency af{sat.system, static_cast<std::uint8_t>(b.band[f])};
+        auto pco = config_.receiver_antenna->pco_m(af);
+        if (!pco.ok()) {  // no entry for the system: GPS's of the same slot
+          af = AntennaFrequency{GnssSystem::kGps, static_cast<std::uint8_t>(f == 0 ? 1 : 2)};
+          pco = config_.receiver_antenna->pco_m(af);
+        }
+        if (pco.ok()) {
+          pco_ecef = r_enu_ecef.transpose() * Eigen::Vector3d(pco->y(), pco->x(), pco->z());
+          auto v = config_.receiver_antenna->pcv_m(af, kPi / 2.0 - azel.elevation_rad,
+                                                   azel.azimuth_rad, ZenithOutsideGrid::kClamp);
+          pcv += v.ok() ? *v : 0.0;
+        }
+      }
+      if (sat_antenna != nullptr) {
+        auto v =
+            sat_antenna->pcv_m(AntennaFrequency{sat.system, static_cast<std::uint8_t>(b.band[f])},
+                               nadir, 0.0, ZenithOutsideGrid::kClamp);
+        pcv += v.ok() ? *v : 0.0;
+      }
+      PppModelInput in;
+      in.sat_pco_ecef_m = pc[f];
+      in.receiver_marker_m = marker;
+      in.receiver_offset_ecef_m = rx_offset + pco_ecef;
+      in.clock_m = m.x(clock_state);
+      in.sat_clock_m = kSpeedOfLight_m_s * com->clock_s;
+      in.zhd_m = zenith.hydrostatic_m;
+      in.zwd_m = m.x(kZwd);
+      in.map_h = map.hydrostatic;
+      in.map_w = map.wet;
+      in.iono_m = m.x(io);
+      in.gamma = gamma[f];
+      in.pcv_m = pcv;
+      for (int kind = 0; kind < 2; ++kind) {
+        in.phase = kind == 1;
+        in.ambiguity_m = m.x(amb_state(slot, f));
+        in.windup_m = lambda[f] * windup_cycles;
+        const PppModelRow row = ppp_observation_model(in);
+        Measurement& mm = m.meas[static_cast<std::size_t>(nm)];
+        mm = Measurement{};
+        const double observed =
+            in.phase ? phase[f]->carrier_cycles * lambda[f] : code[f]->pseudorange_m;
+        mm.residual_m = observed - row.value_m;
+        const double s = in.phase ? config_.phase_sigma_m : config_.code_sigma_m;
+        mm.variance_m2 = s * s * (1.0 + 1.0 / (sin_el * sin_el));
+        for (int k = 0; k < 3; ++k)
+          mm.add(kPos + k, row.d_position(k));
+        mm.add(clock_state, row.d_clock);
+        mm.add(kZwd, row.d_zwd);
+        mm.add(io, row.d_iono);
+        if (in.phase)
+          mm.add(amb_state(slot, f), row.d_ambiguity);
+        mm.slot = slot;
+        mm.frequency = f;
+        mm.phase = in.phase;
+        ++nm;
+        if (!in.phase && f == 0) {
+          auto& samples = clock_samples[static_cast<std::size_t>(ci)];
+          auto& n = num_clock_samples[static_cast<std::size_t>(ci)];
+          // The ionosphere-free code residual without the clock.
+          const double p_if =
+              (gamma[1] * code[0]->pseudorange_m - code[1]->pseudorange_m) / (gamma[1] - 1.0);
+          samples[static_cast<std::size_t>(n++)] =
+              p_if - (row.value_m - in.clock_m - in.gamma * in.iono_m);
+        }
+      }
+    }
+  }
+
+  // Receiver clocks: white noise about the median code residual.
+  int sats = 0;
+  for (bool u : used)
+    sats += u ? 1 : 0;
+  for (int ci = 0; ci < kPppNumClocks; ++ci) {
+    const int n = num_clock_samples[static_cast<std::size_t>(ci)];
+    const int cs = kClock + ci;
+    if (n == 0) {
+      m.deactivate(cs);
+      continue;
+    }
+    auto& samples = clock_samples[static_cast<std::size_t>(ci)];
+    std::nth_element(samples.begin(), samples.begin() + n / 2, samples.begin() + n);
+    const double seed = samples[static_cast<std::size_t>(n / 2)];
+    // The measurements were modelled with the old clock value: move them.
+    const double shift = seed - m.x(cs);
+    m.activate(cs, seed, config_.clock_sigma_m);
+    for (int i = 0; i < nm; ++i) {
+      Measurement& mm = m.meas[static_cast<std::size_t>(i)];
+      for (int k = 0; k < mm.n; ++k) {
+        if (mm.index[static_cast<std::size_t>(k)] == cs)
+          mm.residual_m -= shift;
+      }
+    }
+  }
+  // Satellites not in this epoch keep their states until the gap limit.
+  m.rebuild_active();
+
+  if (sats < 4) {
+    ++counters_.too_few;
+    sol.epoch_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    return sol;
+  }
+
+  // ---- Sequential scalar updates: code first, then phase.
+  for (int i = 0; i < m.num_active; ++i)
+    m.dx[static_cast<std::size_t>(m.active_list[static_cast<std::size_t>(i)])] = 0.0;
+  int num_code = 0;
+  int num_phase = 0;
+  for (int pass = 0; pass < 2; ++pass) {
+    for (int i = 0; i < nm; ++i) {
+      const Measurement& mm = m.meas[static_cast<std::size_t>(i)];
+      if (mm.phase != (pass == 1))
+        continue;
+      if (mm.phase && !m.active[static_cast<std::size_t>(amb_state(mm.slot, mm.frequency))])
+        continue;  // reset by an outlier of this epoch
+      // h = P H^T over the active states; S = H P H^T + R.
+      double innovation = mm.residual_m;
+      for (int k = 0; k < mm.n; ++k)
+        innovation -= mm.value[static_cast<std::size_t>(k)] *
+                      m.dx[static_cast<std::size_t>(mm.index[static_cast<std::size_t>(k)])];
+      double hph = 0.0;
+      for (int a = 0; a < m.num_active; ++a) {
+        const int r = m.active_list[static_cast<std::size_t>(a)];
+        double v = 0.0;
+        for (int k = 0; k < mm.n; ++k)
+          v +=
+              m.p(r, mm.index[static_cast<std::size_t>(k)]) * mm.value[static_cast<std::size_t>(k)];
+        m.h[static_cast<std::size_t>(r)] = v;
+      }
+      for (int k = 0; k < mm.n; ++k)
+        hph += mm.value[static_cast<std::size_t>(k)] *
+               m.h[static_cast<std::size_t>(mm.index[static_cast<std::size_t>(k)])];
+      const double s = hph + mm.variance_m2;
+      const double limit = mm.phase ? config_.phase_outlier_min_m : config_.code_outlier_min_m;
+      if (std::abs(innovation) > config_.outlier_sigma * std::sqrt(s) &&
+          std::abs(innovation) > limit) {
+        if (mm.phase) {
+          ++counters_.phase_outliers;
+          const int a = amb_state(mm.slot, mm.frequency);
+          // The ambiguity starts again next epoch from its code.
+          m.deactivate(a);
+          m.dx[static_cast<std::size_t>(a)] = 0.0;
+          m.rebuild_active();
+        } else {
+          ++counters_.code_outliers;
+        }
+        continue;
+      }
+      for (int a = 0; a < m.num_active; ++a) {
+        const int r = m.active_list[static_cast<std::size_t>(a)];
+        m.dx[static_cast<std::size_t>(r)] += m.h[static_cast<std::size_t>(r)] * innovation / s;
+      }
+      for (int a = 0; a < m.num_active; ++a) {
+        const int r = m.active_list[static_cast<std::size_t>(a)];
+        const double hr = m.h[static_cast<std::size_t>(r)] / s;
+        for (int c = 0; c < m.num_active; ++c) {
+          const int col = m.active_list[static_cast<std::size_t>(c)];
+          m.p(r, col) -= hr * m.h[static_cast<std::size_t>(col)];
+        }
+      }
+      if (mm.phase)
+        ++num_phase;
+      else
+        ++num_code;
+    }
+  }
+  for (int a = 0; a < m.num_active; ++a) {
+    const int r = m.active_list[static_cast<std::size_t>(a)];
+    m.x(r) += m.dx[static_cast<std::size_t>(r)];
+  }
+  // Keep P symmetric.
+  for (int a = 0; a < m.num_active; ++a) {
+    const int r = m.active_list[static_cast<std::size_t>(a)];
+    for (int c = a + 1; c < m.num_active; ++c) {
+      const int col = m.active_list[static_cast<std::size_t>(c)];
+      const double v = 0.5 * (m.p(r, col) + m.p(col, r));
+      m.p(r, col) = v;
+      m.p(col, r) = v;
+    }
+  }
+
+  if (num_code < 4) {
+    ++counters_.too_few;
+    sol.epoch_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    return sol;
+  }
+  ++counters_.solved;
+  m.have_solution = true;
+  sol.status = PppStatus::kFloat;
+  sol.position_ecef_m = m.x.segment<3>(kPos);
+  sol.position_cov_ecef_m2 = m.p.block<3, 3>(kPos, kPos);
+  sol.zwd_m = m.x(kZwd);
+  sol.clock_m = m.active[kClock] ? m.x(kClock) : m.x(kClock + 1);
+  sol.num_satellites = sats;
+  sol.num_code = num_code;
+  sol.num_phase = num_phase;
+  sol.epoch_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return sol;
+}
+
+}  // namespace gici::gnss
