@@ -1,7 +1,7 @@
 # drivers: one sub-library per chip or protocol; each depends on hal interfaces
 # and core only, never on a backend.
 add_library(gici_drivers INTERFACE)
-foreach(driver framing tersus uart_stream rtcm3 rinex products solution ubx ntrip imu_log bmi088 nav_export)
+foreach(driver framing tersus uart_stream rtcm3 rinex products solution ubx ntrip imu_log bmi088 nav_export mt9v034)
   gici_globbed_library(gici_drivers_${driver} ${CMAKE_CURRENT_SOURCE_DIR}/${driver}
     PUBLIC_DEPS gici_hal gici_core)
   target_link_libraries(gici_drivers INTERFACE gici_drivers_${driver})
