@@ -46,10 +46,13 @@ Status CameraReader::step(std::int64_t timeout_ns) {
   if (gap > 0)
     dropped_sensor_.fetch_add(gap, std::memory_order_relaxed);
 
+  if (sensor_ != nullptr)
+    timing_ = sensor_->frame_timing();  // exposure changes made since the last frame
   CameraFrame out;
   out.sequence = view.sequence;
   out.stamp_ns = view.t_ns;
   out.exposure_ns = timing_.exposure_ns;
+  out.exposure_exact = timing_.exposure_exact;
   out.exposure_mid_ns = mt9v034::exposure_mid_ns(view.t_ns, view.timestamp_kind, timing_);
   out.dropped_before = gap;
   out.view = view;
@@ -61,11 +64,8 @@ Status CameraReader::step(std::int64_t timeout_ns) {
     if (!camera_.release(view).ok())
       release_errors_.fetch_add(1, std::memory_order_relaxed);
   }
-  if (sensor_ != nullptr) {
-    if (!sensor_->service().ok())
-      sensor_errors_.fetch_add(1, std::memory_order_relaxed);
-    timing_ = sensor_->frame_timing();  // exposure changes apply from the next frame
-  }
+  if (sensor_ != nullptr && !sensor_->service().ok())
+    sensor_errors_.fetch_add(1, std::memory_order_relaxed);
   return Status::success();
 }
 

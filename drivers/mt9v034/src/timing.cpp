@@ -87,8 +87,10 @@ FrameTiming frame_timing(std::uint16_t width_px, std::uint16_t height_px, std::u
 }
 
 FrameTiming frame_timing(const Mt9v034Config& c) noexcept {
-  return frame_timing(c.width_px, c.height_px, c.hblank_px, c.vblank_rows, c.coarse_shutter_rows,
-                      c.fine_shutter_px, c.pixel_clock_hz);
+  FrameTiming t = frame_timing(c.width_px, c.height_px, c.hblank_px, c.vblank_rows,
+                               c.coarse_shutter_rows, c.fine_shutter_px, c.pixel_clock_hz);
+  t.exposure_exact = !c.auto_exposure;
+  return t;
 }
 
 std::uint16_t vblank_rows_for_rate(std::uint16_t width_px, std::uint16_t height_px,

@@ -283,6 +283,13 @@ TEST(Mt9v034Timing, GivenAnExposureLongerThanTheFrame_WhenTimed_ThenBlankingStre
   EXPECT_EQ(t.exposure_px, 2000 * 846 + 10);
 }
 
+TEST(Mt9v034Timing, GivenAutoExposure_WhenTimed_ThenTheExposureIsMarkedNotExact) {
+  Mt9v034Config c;
+  EXPECT_TRUE(frame_timing(c).exposure_exact);
+  c.auto_exposure = true;
+  EXPECT_FALSE(frame_timing(c).exposure_exact);
+}
+
 // Exposure-mid by hand for the default config: exposure 315 rows x 846 px =
 // 266,490 px = 10,018,421.05 ns -> 10,018,421 ns; readout 480 x 846 = 406,080 px
 // = 15,266,165.4 ns -> 15,266,165 ns.

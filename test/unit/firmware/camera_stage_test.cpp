@@ -190,6 +190,31 @@ TEST(CameraStage, GivenARingSmallerThanThePool_WhenTheConsumerNeverTakes_ThenNew
   EXPECT_EQ(rig.ring.overflow_count(), 8u);
 }
 
+// An exposure change on the camera thread (the driver writes COARSE_SHUTTER_WIDTH;
+// the model restarts its frame grid at the write): the frames after it are
+// converted with the new exposure and still match the model's exposure interval.
+TEST(CameraStage, GivenAnExposureChangeMidStream_WhenFramesFollow_ThenTheirExposureMidUsesIt) {
+  Rig rig;
+  CameraFrameSink sink(rig.ring, rig.camera, rig.released, 4);
+  const auto run_frames = [&](int n, std::int64_t expected_exposure_ns) {
+    for (int k = 0; k < n; ++k) {
+      const sim::SimFrameRecord rec = rig.produce();
+      ASSERT_TRUE(rig.reader->step(0).ok());
+      CameraFrame f;
+      ASSERT_TRUE(sink.take(f));
+      EXPECT_EQ(f.exposure_ns, expected_exposure_ns);
+      EXPECT_TRUE(f.exposure_exact);
+      EXPECT_NEAR(static_cast<double>(f.exposure_mid_ns),
+                  static_cast<double>(rec.exposure_mid_ns()), 2.0);
+      ASSERT_TRUE(sink.release(f).ok());
+    }
+  };
+  run_frames(5, 10'018'421);  // 315 rows x 846 px / 26.6 MHz
+  ASSERT_TRUE(rig.sensor->set_exposure(100).ok());
+  run_frames(5, 3'180'451);  // 100 rows x 846 px / 26.6 MHz
+  EXPECT_EQ(rig.reader->stats().dropped_sensor, 0u);
+}
+
 // Threads: the reader sleeps in next_frame() (no polling) and, when the
 // consumer holds every buffer, on the release signal; stop() ends both waits.
 TEST(CameraStage, GivenAReaderThread_WhenTheConsumerHoldsEveryBufferThenReleases_ThenItResumes) {

@@ -6,7 +6,9 @@
 //                   frame's stamp turned into its exposure-mid time,
 //                   --try_push(CameraFrame)--> CameraRing (SPSC); after each
 //                   frame the MT9V034 driver's health step (one register per
-//                   verify period) and its current timing.
+//                   verify period). Each conversion uses the driver's current
+//                   timing: an exposure change made on the camera thread
+//                   applies from the next frame read.
 //   consumer:       CameraFrameSink::take() pops a descriptor, uses the pixels
 //                   in place (zero copy), release() gives the buffer back.
 //
@@ -54,6 +56,7 @@ struct CameraFrame {
   std::int64_t exposure_mid_ns = 0;  // board time the estimator uses
   std::int64_t stamp_ns = 0;         // the capture's raw stamp (view.timestamp_kind)
   std::int64_t exposure_ns = 0;      // exposure used for the conversion
+  bool exposure_exact = true;        // false with AEC on: exposure_ns is the configured one
   std::uint64_t dropped_before = 0;  // sensor drops seen just before this frame
   hal::FrameView view;               // pixels, size, buffer index
 };

@@ -69,6 +69,9 @@ struct FrameTiming {
   std::int64_t exposure_ns = 0;
   std::int64_t readout_ns = 0;
   bool long_integration = false;  // the exposure stretched vertical blanking
+  // False with AEC on: the sensor picks the exposure per frame and exposure_ns
+  // is the configured start value only.
+  bool exposure_exact = true;
 };
 
 // Pixel clocks to nanoseconds, rounded to the nearest ns.
