@@ -121,11 +121,12 @@ bool CameraFrameSink::take(CameraFrame& out) noexcept {
     CameraFrame* oldest = ring_.front();
     if (oldest == nullptr)
       break;
-    const CameraFrame dropped = *oldest;
+    const hal::FrameView view = oldest->view;
     ring_.pop();
     ++counts_.dropped_late;
-    (void)release(dropped);
-    --counts_.released;  // counted as dropped, not as a release of a taken frame
+    if (!camera_.release(view).ok())
+      ++counts_.release_errors;
+    released_.notify();
   }
   CameraFrame* next = ring_.front();
   if (next == nullptr)

@@ -3,6 +3,7 @@
 // exposure-mid times into the ring, the CameraFrameSink takes and releases.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <memory>
 #include <thread>
 #include <vector>
@@ -245,8 +246,10 @@ TEST(CameraStage, GivenAReaderThread_WhenTheConsumerHoldsEveryBufferThenReleases
   }
   EXPECT_EQ(b.sequence, a.sequence + 1);
   // The reader now finds every buffer held: it sleeps on `released`.
-  while (rig.reader->stats().starved == 0)
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (rig.reader->stats().starved == 0 && std::chrono::steady_clock::now() < give_up)
     std::this_thread::yield();
+  ASSERT_EQ(rig.reader->stats().starved, 1u);
   ASSERT_TRUE(sink.release(a).ok());
   ASSERT_TRUE(sink.release(b).ok());
   rig.produce();
