@@ -185,12 +185,13 @@ TEST_F(PppEsbc, GivenTheStatic24hDayWhenSolvedThenItAgreesWithRtklibAndTheDerive
       "permanent tide %.4f m); horizontal < 10 cm after %.0f s, < 5 cm after %.0f s\n",
       last.x(), last.y(), last.z(), rtklib.x(), rtklib.y(), rtklib.z(), permanent_tide_up,
       convergence_s(r, 0.10), convergence_s(r, 0.05));
-  // Against rnx2rtkp with the same models (tide on): measured 1.1 cm.
-  EXPECT_LT((last - rtklib).norm(), 0.02);
+  // Against rnx2rtkp (ionosphere-free, tide on): measured 1.9 cm (mostly
+  // the height, 1.6 cm).
+  EXPECT_LT((last - rtklib).norm(), 0.025);
   // Against the DERIVED reference: horizontal 1.9 cm measured; the height
-  // less the permanent tide (the reference is a mean-tide position) 2.4 cm.
+  // less the permanent tide (the reference is a mean-tide position) 1.25 cm.
   EXPECT_LT(last.head<2>().norm(), 0.025);
-  EXPECT_LT(std::abs(last.z() - permanent_tide_up), 0.035);
+  EXPECT_LT(std::abs(last.z() - permanent_tide_up), 0.025);
   // Converged: horizontal below 5 cm to the end after 48 min (measured).
   const double c5 = convergence_s(r, 0.05);
   EXPECT_GE(c5, 0.0);
@@ -209,8 +210,8 @@ TEST_F(PppEsbc, GivenKinematicAtTenDegreesWhenSolvedThenTheRmsBeatsRtklib) {
   const double rms = rms_3d(r);
   std::printf("kinematic 10 deg: %zu solutions, 3D RMS %.3f m (RTKLIB 0.58 m)\n", r.enu.size(),
               rms);
-  // Measured 0.483 m.
-  EXPECT_LT(rms, 0.55);
+  // Measured 0.346 m.
+  EXPECT_LT(rms, 0.42);
 }
 
 TEST_F(PppEsbc, GivenKinematicAtFifteenDegreesWhenSolvedThenTheRmsBeatsRtklib) {
@@ -219,8 +220,8 @@ TEST_F(PppEsbc, GivenKinematicAtFifteenDegreesWhenSolvedThenTheRmsBeatsRtklib) {
   const double rms = rms_3d(r);
   std::printf("kinematic 15 deg: %zu solutions, 3D RMS %.3f m (RTKLIB 2.35 m)\n", r.enu.size(),
               rms);
-  // Measured 1.121 m.
-  EXPECT_LT(rms, 1.3);
+  // Measured 0.694 m.
+  EXPECT_LT(rms, 0.85);
 }
 
 }  // namespace

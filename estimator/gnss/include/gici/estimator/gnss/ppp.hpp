@@ -74,7 +74,10 @@ struct PppConfig {
   bool use_galileo = false;
   double elevation_mask_rad = 10.0 * 3.14159265358979323846 / 180.0;
   bool kinematic = true;
-  double code_sigma_m = 0.3;
+  // 1 m (not the 0.3 m of RTK): the undifferenced code keeps its multipath
+  // and the receiver's code biases; on ppp-esbc kinematic 0.3 m gives a 3D
+  // RMS of 0.38 m, 1 m 0.35 m (docs/benchmarks.md).
+  double code_sigma_m = 1.0;
   double phase_sigma_m = 0.003;
   double initial_position_sigma_m = 100.0;
   double kinematic_position_sigma_m = 100.0;
@@ -82,7 +85,10 @@ struct PppConfig {
   double zwd_initial_sigma_m = 0.3;
   double zwd_psd_m2_s = 1e-8;  // random walk (0.1 mm / sqrt(s))
   double iono_initial_sigma_m = 10.0;
-  double iono_psd_m2_s = 4e-6;  // random walk (2 mm / sqrt(s)) on the first frequency
+  // Random walk on the first frequency: 1 cm / sqrt(s), 5.5 cm per 30 s
+  // epoch, loose enough for low satellites in a disturbed ionosphere (4e-6
+  // gave 0.48 m kinematic 3D RMS on ppp-esbc, 1e-4 0.38 m).
+  double iono_psd_m2_s = 1e-4;
   double ambiguity_initial_sigma_m = 30.0;
   double max_gap_s = 120.0;
   double outlier_sigma = 5.0;
