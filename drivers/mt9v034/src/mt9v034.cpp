@@ -272,7 +272,11 @@ Status Mt9v034::set_exposure(std::uint16_t coarse_rows, std::uint16_t fine_px) {
   const Status valid = validate(next);
   if (!valid.ok())
     return valid.error().with_context(i2c_.name());
+  // The timing follows each register as soon as it is confirmed, so a failure
+  // of the second write leaves the timing of what the sensor holds.
   GICI_RETURN_IF_ERROR(write_checked(reg(Reg::kCoarseShutterWidth), coarse_rows));
+  config_.coarse_shutter_rows = coarse_rows;
+  timing_ = mt9v034::frame_timing(config_);
   GICI_RETURN_IF_ERROR(write_checked(reg(Reg::kFineShutterWidth), fine_px));
   config_ = next;
   timing_ = mt9v034::frame_timing(config_);

@@ -24,12 +24,12 @@ Status validate(const Mt9v034Config& c) {
   GICI_RETURN_IF_ERROR(check_range("height_px", c.height_px, 1, kMaxHeight));
   GICI_RETURN_IF_ERROR(check_range("column_start", c.column_start, 1, kMaxWidth));
   GICI_RETURN_IF_ERROR(check_range("row_start", c.row_start, 4, 482));
-  if (c.column_start + c.width_px - 1 > kMaxWidth + 1) {
+  if (c.column_start + c.width_px - 1 > kMaxWidth) {  // active columns 1..752
     return make_error(Errc::kInvalidArgument,
                       "mt9v034 config: column_start {} + width_px {} passes the array edge",
                       c.column_start, c.width_px);
   }
-  if (c.row_start + c.height_px - 1 > kMaxHeight + 4) {
+  if (c.row_start + c.height_px - 1 > kMaxHeight + 3) {  // active rows 4..483
     return make_error(Errc::kInvalidArgument,
                       "mt9v034 config: row_start {} + height_px {} passes the array edge",
                       c.row_start, c.height_px);

@@ -234,7 +234,9 @@ Status SimMt9v034::on_transfer(std::uint8_t address, std::span<const std::uint8_
   if (address != config_.address || !answering_) {
     return make_error(Errc::kIo, "no acknowledge at i2c address 0x{:02x}", address);
   }
-  if (fail_count_ > 0) {
+  if (fail_count_ > 0 && fail_after_ > 0) {
+    --fail_after_;
+  } else if (fail_count_ > 0) {
     --fail_count_;
     return make_error(Errc::kIo, "no acknowledge at i2c address 0x{:02x}", address);
   }
@@ -260,9 +262,10 @@ Status SimMt9v034::on_transfer(std::uint8_t address, std::span<const std::uint8_
   return Status::success();
 }
 
-void SimMt9v034::fail_transfers(std::uint32_t count) {
+void SimMt9v034::fail_transfers(std::uint32_t count, std::uint32_t after) {
   std::lock_guard lock(mutex_);
   fail_count_ = count;
+  fail_after_ = after;
 }
 
 void SimMt9v034::set_answering(bool answering) {

@@ -103,6 +103,45 @@ TEST(Mt9v034Driver, GivenAnInvalidConfiguration_WhenProbed_ThenTheErrorNamesTheF
   EXPECT_TRUE(contains(gain.error().message(), "analog_gain_x16")) << gain.error().message();
 }
 
+TEST(Mt9v034Driver, GivenAWindowPastTheArrayEdge_WhenProbed_ThenTheErrorNamesTheEdge) {
+  Rig rig;
+  Mt9v034Config c;
+  c.column_start = 2;  // columns 2..753: one past the 752 active columns
+  auto sensor = rig.probe(c);
+  ASSERT_FALSE(sensor.ok());
+  EXPECT_TRUE(contains(sensor.error().message(), "column_start 2 + width_px 752"))
+      << sensor.error().message();
+  c = Mt9v034Config{};
+  c.row_start = 5;  // rows 5..484: one past row 483
+  auto rows = rig.probe(c);
+  ASSERT_FALSE(rows.ok());
+  EXPECT_TRUE(contains(rows.error().message(), "row_start 5 + height_px 480"))
+      << rows.error().message();
+  c.height_px = 479;
+  EXPECT_TRUE(rig.probe(c).ok());
+}
+
+TEST(Mt9v034Driver,
+     GivenANackOnTheFineShutterWrite_WhenSettingExposure_ThenTimingFollowsTheSensor) {
+  Rig rig;
+  auto sensor = rig.probe();
+  ASSERT_TRUE(sensor.ok()) << sensor.error().message();
+  Mt9v034& s = **sensor;
+  // Coarse: write + read-back (2 transfers) succeed, then the fine write fails.
+  rig.model->fail_transfers(1, 2);
+  const Status failed = s.set_exposure(200, 30);
+  ASSERT_FALSE(failed.ok());
+  EXPECT_EQ(failed.error().code(), Errc::kIo);
+  EXPECT_EQ(rig.model->peek(reg(Reg::kCoarseShutterWidth)), 200);
+  EXPECT_EQ(rig.model->peek(reg(Reg::kFineShutterWidth)), 0);
+  EXPECT_EQ(s.frame_timing().exposure_px, 200 * 846);  // what the sensor holds
+  EXPECT_EQ(s.counters().exposure_changes, 0u);
+  // The table expects the sensor's values: a full check finds nothing to fix.
+  auto checked = s.verify_all();
+  ASSERT_TRUE(checked.ok());
+  EXPECT_EQ(*checked, 0u);
+}
+
 TEST(Mt9v034Driver, GivenABitFlipOnARegisterReadBack_WhenProbed_ThenVerificationNamesTheRegister) {
   Rig rig;
   // 315 = 0x013b written to COARSE_SHUTTER_WIDTH; its read-back answers bit 4 flipped.

@@ -111,8 +111,9 @@ class SimMt9v034 final : public I2cRegisterModel {
   [[nodiscard]] std::uint64_t lost_triggers();
 
   // Fault injection.
-  void fail_transfers(std::uint32_t count);  // next transfers: no acknowledge
-  void set_answering(bool answering);        // false: every transfer fails
+  // The `count` transfers after the next `after` ones: no acknowledge.
+  void fail_transfers(std::uint32_t count, std::uint32_t after = 0);
+  void set_answering(bool answering);  // false: every transfer fails
   void set_chip_version(std::uint16_t value);
   void restore_chip_version();
   // The next `count` reads of register `reg` (any register when reg < 0)
@@ -161,6 +162,7 @@ class SimMt9v034 final : public I2cRegisterModel {
   std::vector<std::uint8_t> image_;
   // Faults.
   std::uint32_t fail_count_ = 0;
+  std::uint32_t fail_after_ = 0;
   bool answering_ = true;
   bool chip_version_override_ = false;
   std::uint16_t chip_version_ = kChipVersion;
