@@ -197,3 +197,39 @@ TEST(EvalMetrics, GivenOptionTextsThenParsedOrRejected) {
 }
 
 }  // namespace
+
+// Convergence: a static truth, horizontal errors 0.5 m, 0.08 m, 0.12 m, then
+// 0.04 m and 0.06 m alternating, then 0.03 m to the end (30 s epochs).
+TEST(EvalMetrics, GivenDecayingErrorsWhenEvaluatedThenConvergenceIsTheLastCrossingOfEachLimit) {
+  const Eigen::Vector3d truth(3582104.7297, 532590.1589, 5232755.0686);
+  const gici::Geodetic g = gici::ecef_to_geodetic(truth);
+  const std::vector<double> east = {0.5, 0.08, 0.12, 0.04, 0.06, 0.04, 0.06, 0.03, 0.03, 0.03};
+  std::vector<NavSolution> sols;
+  const gici::GpsTime t0 = gici::GpsTime::from_ns(1'277'000'000'000'000'000);
+  for (std::size_t i = 0; i < east.size(); ++i) {
+    NavSolution s;
+    s.time = t0 + Duration::from_whole_seconds(static_cast<std::int64_t>(30 * i));
+    s.quality = SolutionQuality::kPpp;
+    // 1 m up as well: the vertical does not count.
+    s.position_ecef_m = truth + gici::enu_to_ecef_vector(Eigen::Vector3d(east[i], 0.0, 1.0), g);
+    sols.push_back(s);
+  }
+  EvalOptions o;
+  o.truth_ecef_m = truth;
+  Result<Evaluation> e = gici::eval::evaluate(sols, o);
+  ASSERT_TRUE(e.ok()) << e.error().message();
+  ASSERT_TRUE(e->convergence_10cm_s);
+  EXPECT_DOUBLE_EQ(*e->convergence_10cm_s, 90.0);  // after the 0.12 m at 60 s
+  ASSERT_TRUE(e->convergence_5cm_s);
+  EXPECT_DOUBLE_EQ(*e->convergence_5cm_s, 210.0);  // after the 0.06 m at 180 s
+  EXPECT_NE(gici::eval::format_table(*e, o, "t").find("convergence 10 cm  90.0 s"),
+            std::string::npos);
+  EXPECT_NE(gici::eval::format_json(*e, o, "s", "t").find("\"convergence_5cm_s\": 210"),
+            std::string::npos);
+  // The last epoch above the limit: never converged.
+  sols.back().position_ecef_m = truth + gici::enu_to_ecef_vector(Eigen::Vector3d(0.2, 0.0, 0.0), g);
+  e = gici::eval::evaluate(sols, o);
+  ASSERT_TRUE(e.ok());
+  EXPECT_FALSE(e->convergence_10cm_s);
+  EXPECT_FALSE(e->convergence_5cm_s);
+}

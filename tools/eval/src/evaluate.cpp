@@ -203,6 +203,23 @@ Result<Evaluation> evaluate(std::span<const NavSolution> input, const EvalOption
       ++e.reference_without_solution;
   }
   e.errors = statistics(e.epochs);
+  const auto converged = [&](double limit) -> std::optional<double> {
+    std::optional<GpsTime> last_bad;
+    for (const EpochError& x : e.epochs) {
+      if (x.in_statistics && x.enu_m.head<2>().norm() >= limit && (!last_bad || x.time > *last_bad))
+        last_bad = x.time;
+    }
+    std::optional<GpsTime> start;
+    for (const EpochError& x : e.epochs) {
+      if (x.in_statistics && (!last_bad || x.time > *last_bad) && (!start || x.time < *start))
+        start = x.time;
+    }
+    if (!start)
+      return std::nullopt;
+    return (*start - first).to_seconds();
+  };
+  e.convergence_10cm_s = converged(0.10);
+  e.convergence_5cm_s = converged(0.05);
   return e;
 }
 
@@ -232,6 +249,14 @@ std::string format_table(const Evaluation& e, const EvalOptions& options,
     fmt::format_to(out, "time to first fix  {:.3f} s\n", *e.time_to_first_fix_s);
   else
     s += "time to first fix  none (no fixed epoch)\n";
+  for (const auto& [label, value] :
+       {std::pair{"10 cm", e.convergence_10cm_s}, std::pair{"5 cm", e.convergence_5cm_s}}) {
+    if (value)
+      fmt::format_to(out, "convergence {:<5}  {:.1f} s (horizontal below {} to the end)\n", label,
+                     *value, label);
+    else
+      fmt::format_to(out, "convergence {:<5}  none (the last epoch is above it)\n", label);
+  }
   if (e.reference_mode)
     fmt::format_to(out,
                    "matching           {} matched (tolerance {:.3f} ms), {} solutions without a "
@@ -285,6 +310,9 @@ std::string format_json(const Evaluation& e, const EvalOptions& options,
   s += "},\n";
   fmt::format_to(out, "  \"fix_rate\": {},\n  \"time_to_first_fix_s\": {},\n", num(e.fix_rate),
                  e.time_to_first_fix_s ? num(*e.time_to_first_fix_s) : "null");
+  fmt::format_to(out, "  \"convergence_10cm_s\": {},\n  \"convergence_5cm_s\": {},\n",
+                 e.convergence_10cm_s ? num(*e.convergence_10cm_s) : "null",
+                 e.convergence_5cm_s ? num(*e.convergence_5cm_s) : "null");
   fmt::format_to(out,
                  "  \"matching\": {{\"tolerance_s\": {}, \"matched\": {}, "
                  "\"unmatched_solutions\": {}, \"reference_epochs_in_window\": {}, "

@@ -21,6 +21,10 @@
 //   and 3D errors.
 // - Wrong fixes: fixed solutions (whatever the filter) with 3D error above
 //   the threshold (0.2 m by default).
+// - Convergence (PPP): for 0.10 m and 0.05 m, the time from the first epoch
+//   of the window to the first epoch after which the horizontal error of
+//   every error-figure epoch stays below the limit to the end (0 when it
+//   never exceeds it; none when the last epoch exceeds it).
 #pragma once
 
 #include <Eigen/Core>
@@ -72,6 +76,8 @@ struct Evaluation {
   std::array<std::size_t, 8> quality_counts{};  // by Q number 0..7, in the window
   double fix_rate = 0;
   std::optional<double> time_to_first_fix_s;
+  std::optional<double> convergence_10cm_s;
+  std::optional<double> convergence_5cm_s;
   std::size_t wrong_fixes = 0;
   bool reference_mode = false;
   std::size_t matched = 0;
