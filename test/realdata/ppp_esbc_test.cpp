@@ -84,10 +84,15 @@ class PppEsbc : public ::testing::Test {
       GTEST_SKIP() << "ppp-esbc data absent: " << kData;
   }
 
-  static PppRun run(bool kinematic, double mask_deg) {
+  // galileo: GPS subset + every Galileo satellite, at its centre of mass
+  // (the ANTEX subset has no Galileo entry).
+  static PppRun run(bool kinematic, double mask_deg, bool galileo = false) {
     PppRun out;
+    gnss::PreciseStatesOptions precise;
+    if (galileo)
+      precise.missing_antenna = gnss::MissingAntenna::kNoOffset;
     const gnss::PreciseStates states(products_->orbit, &products_->clock, &products_->antennas,
-                                     nullptr);
+                                     nullptr, precise);
     auto reader = rinex::ObsReader::open(kObs);
     EXPECT_TRUE(reader.ok());
     if (!reader.ok())
@@ -95,6 +100,7 @@ class PppEsbc : public ::testing::Test {
     const StationInfo& station = (*reader)->header().station;
     gnss::PppConfig config;
     config.kinematic = kinematic;
+    config.use_galileo = galileo;
     config.elevation_mask_rad = mask_deg * kDegToRad;
     config.arp_enu_m =
         Eigen::Vector3d(station.antenna_delta_hen_m[1], station.antenna_delta_hen_m[2],
@@ -125,7 +131,8 @@ class PppEsbc : public ::testing::Test {
         break;
       std::uint16_t kept = 0;
       for (std::uint16_t i = 0; i < epoch->num_sats; ++i) {
-        if (epoch->sats[i].sat.system != GnssSystem::kGps ||
+        const GnssSystem system = epoch->sats[i].sat.system;
+        if (!(system == GnssSystem::kGps || (galileo && system == GnssSystem::kGalileo)) ||
             std::find(excluded.begin(), excluded.end(), epoch->sats[i].sat) != excluded.end())
           continue;
         epoch->sats[kept++] = epoch->sats[i];
@@ -222,6 +229,26 @@ TEST_F(PppEsbc, GivenKinematicAtFifteenDegreesWhenSolvedThenTheRmsBeatsRtklib) {
               rms);
   // Measured 0.694 m.
   EXPECT_LT(rms, 0.85);
+}
+
+// Galileo E1/E5a added to the GPS subset. The Galileo satellites have no
+// ANTEX entry here and are used at their centre of mass: the offset is mostly
+// radial and nearly common to all of them, so the Galileo receiver clock
+// takes most of it.
+TEST_F(PppEsbc, GivenGpsAndGalileoKinematicWhenSolvedThenItConvergesBelowTenCentimetres) {
+  const PppRun r = run(true, 10.0, true);
+  ASSERT_GT(r.enu.size(), 2800u);
+  const double rms = rms_3d(r);
+  const double c10 = convergence_s(r, 0.10);
+  std::printf(
+      "kinematic GPS+Galileo 10 deg: %zu solutions, 3D RMS %.3f m, horizontal < 10 cm "
+      "after %.0f s, < 5 cm after %.0f s\n",
+      r.enu.size(), rms, c10, convergence_s(r, 0.05));
+  // Measured 0.113 m and 300 s.
+  EXPECT_LT(rms, 0.14);
+  EXPECT_GE(c10, 0.0);
+  EXPECT_LT(c10, 900.0);
+  EXPECT_EQ(r.allocations_after_first_hour, 0u);
 }
 
 }  // namespace
