@@ -4,6 +4,10 @@ target_compile_definitions(gici_test_paths PRIVATE
   GICI_TEST_SHARED_DATA_DIR="${GICI_SHARED_DATA_DIR}"
   GICI_TEST_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   GICI_TEST_BINARY_DIR="${CMAKE_BINARY_DIR}")
+# Cross-builds: tests that start a binary of this build do it through the emulator
+# (support/gici_test_emulator.hpp); empty natively.
+string(REPLACE ";" " " GICI_TEST_EMULATOR "${CMAKE_CROSSCOMPILING_EMULATOR}")
+target_compile_definitions(gici_test_paths PRIVATE GICI_TEST_EMULATOR="${GICI_TEST_EMULATOR}")
 gici_target_flags(gici_test_paths)
 
 # One GoogleTest executable per room; each file under test/unit/<room>/ joins it.

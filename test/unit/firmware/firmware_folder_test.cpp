@@ -13,6 +13,7 @@
 #include <string>
 #include <thread>
 
+#include "../../support/gici_test_emulator.hpp"
 #include "gici/bmi088/bmi088.hpp"
 #include "gici/core/alloc_counter.hpp"
 #include "gici/core/firmware_config.hpp"
@@ -36,8 +37,10 @@ namespace {
 namespace fs = std::filesystem;
 
 const std::string kKamakura = std::string(GICI_SHARED_DATA_DIR) + "/rtk-kamakura";
-const std::string kGiciSim = std::string(GICI_BINARY_DIR) + "/tools/sim/gici-sim";
-const std::string kGiciPos = std::string(GICI_BINARY_DIR) + "/tools/pos/gici-pos";
+const std::string kGiciSim =
+    gici::test::emulator_prefix() + std::string(GICI_BINARY_DIR) + "/tools/sim/gici-sim";
+const std::string kGiciPos =
+    gici::test::emulator_prefix() + std::string(GICI_BINARY_DIR) + "/tools/pos/gici-pos";
 
 #define REQUIRE_KAMAKURA()                                                    \
   if (!fs::exists(kKamakura + "/SEPT265G.21O")) {                             \

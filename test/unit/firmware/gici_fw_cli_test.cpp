@@ -17,6 +17,8 @@
 #include <thread>
 #include <vector>
 
+#include "../../support/gici_test_emulator.hpp"
+
 extern char** environ;
 
 namespace {
@@ -51,13 +53,14 @@ class Child {
                                      O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_addopen(&actions, 2, (dir_ / "err").c_str(),
                                      O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    std::vector<std::string> argv_s{kBinary};
+    std::vector<std::string> argv_s = gici::test::emulator_argv();
+    argv_s.push_back(kBinary);
     argv_s.insert(argv_s.end(), args.begin(), args.end());
     std::vector<char*> argv;
     for (auto& a : argv_s)
       argv.push_back(a.data());
     argv.push_back(nullptr);
-    spawned_ = posix_spawn(&pid_, kBinary.c_str(), &actions, nullptr, argv.data(), environ) == 0;
+    spawned_ = posix_spawn(&pid_, argv_s[0].c_str(), &actions, nullptr, argv.data(), environ) == 0;
     posix_spawn_file_actions_destroy(&actions);
   }
   ~Child() { fs::remove_all(dir_); }
@@ -177,7 +180,8 @@ TEST(GiciFwCli, SigtermDuringAFolderReplayWithAnImuStopsCleanly) {
   const fs::path dir =
       fs::temp_directory_path() / ("gici_fw_cli_sim_" + std::to_string(::getpid()));
   fs::remove_all(dir);
-  const std::string sim = std::string(GICI_BINARY_DIR) + "/tools/sim/gici-sim";
+  const std::string sim =
+      gici::test::emulator_prefix() + std::string(GICI_BINARY_DIR) + "/tools/sim/gici-sim";
   ASSERT_EQ(std::system((sim + " --seed 2 -o " + dir.string() + " > /dev/null 2>&1").c_str()), 0)
       << sim;
   Child child({"--replay", dir.string(), "--speed", "1"});

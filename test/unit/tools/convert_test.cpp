@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "../../support/gici_test_emulator.hpp"
 #include "convert.hpp"
 #include "gici/core/gnss_obs.hpp"
 #include "gici/rinex/nav_reader.hpp"
@@ -32,7 +33,8 @@ const fs::path kGmsd = kData / "streams" / "GMSD7_20121014.rtcm3";
 const fs::path kOemv = kData / "streams" / "oemv_200911218.gps";
 const fs::path kRover = kData / "rtk-kamakura" / "SEPT265G.21O";
 const fs::path kRoverNav = kData / "rtk-kamakura" / "SEPT2650.21P";
-const std::string kBinary = std::string(GICI_BINARY_DIR) + "/tools/convert/gici-convert";
+const std::string kBinary =
+    gici::test::emulator_prefix() + std::string(GICI_BINARY_DIR) + "/tools/convert/gici-convert";
 
 class TempDir {
  public:

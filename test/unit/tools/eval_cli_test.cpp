@@ -17,6 +17,7 @@
 #include <variant>
 #include <vector>
 
+#include "../../support/gici_test_emulator.hpp"
 #include "gici/core/geodesy.hpp"
 #include "gici/solution/pos_file.hpp"
 
@@ -25,7 +26,8 @@ namespace {
 namespace fs = std::filesystem;
 using gici::Result;
 
-const std::string kBinary = std::string(GICI_BINARY_DIR) + "/tools/eval/gici-eval";
+const std::string kBinary =
+    gici::test::emulator_prefix() + std::string(GICI_BINARY_DIR) + "/tools/eval/gici-eval";
 const fs::path kReference =
     fs::path(GICI_SHARED_DATA_DIR) / "rtk-kamakura" / "reference_rtklib_fwdbwd_fixhold.pos";
 
