@@ -4,7 +4,8 @@
 // when written back and loaded again. That last check is made for text that
 // is valid UTF-8 only: strings with other bytes do not survive
 // config::to_yaml() -> load() (the YAML emitter's business; open, see
-// docs/formats.md).
+// docs/formats.md). The same bytes also go through the --exclude-file
+// satellite list parser.
 #include <cstdint>
 #include <cstdlib>
 #include <string_view>
@@ -58,9 +59,19 @@ bool valid_utf8(std::string_view s) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace gici;
   const std::string_view text(reinterpret_cast<const char*>(data), size);
+  // The --exclude-file list parser on the same bytes: every satellite it
+  // returns is a valid one.
+  auto listed = pos::parse_satellite_list(text, "fuzz.txt");
+  if (listed.ok()) {
+    for (const SatId sat : *listed) {
+      if (sat.prn == 0)
+        std::abort();
+    }
+  }
   pos::PosArgs args;
   if (!config::load(text, "fuzz.yaml", args).ok())
     return 0;
+  args.exclude_file.clear();  // a path from the input is not opened
   auto options = pos::to_options(args);
   if (options.ok() && options->spp.elevation_mask_rad < 0.0)
     std::abort();

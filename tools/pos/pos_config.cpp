@@ -1,5 +1,6 @@
 #include "pos_config.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 
@@ -64,6 +65,44 @@ std::vector<std::string> split_list(const std::string& text) {
   return items;
 }
 
+Result<std::vector<SatId>> parse_satellite_list(std::string_view text, std::string_view source) {
+  std::vector<SatId> out;
+  std::size_t at = 0;
+  while (at < text.size()) {
+    const std::size_t end = text.find_first_of(" \t\r\n,", at);
+    const std::size_t stop = end == std::string_view::npos ? text.size() : end;
+    if (stop > at) {
+      const std::string_view item = text.substr(at, stop - at);
+      auto sat = parse_sat_id(item);
+      if (!sat.ok())
+        return make_error(Errc::kInvalidArgument, "{}: '{}' is not a satellite such as G01", source,
+                          item.substr(0, std::min<std::size_t>(item.size(), 40)));
+      out.push_back(*sat);
+    }
+    at = stop + 1;
+  }
+  return out;
+}
+
+Result<std::vector<SatId>> read_satellite_list_file(const std::string& path) {
+  constexpr std::size_t kMaxBytes = 1'000'000;
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr)
+    return make_error(Errc::kIo, "{}: cannot open", path);
+  std::string text;
+  char buffer[4096];
+  for (std::size_t n;
+       text.size() <= kMaxBytes && (n = std::fread(buffer, 1, sizeof buffer, f)) > 0;)
+    text.append(buffer, n);
+  const bool failed = std::ferror(f) != 0;
+  std::fclose(f);
+  if (failed)
+    return make_error(Errc::kIo, "{}: read error", path);
+  if (text.size() > kMaxBytes)
+    return make_error(Errc::kInvalidArgument, "{}: larger than 1 MB", path);
+  return parse_satellite_list(text, path);
+}
+
 Result<PosOptions> to_options(const PosArgs& a) {
   PosOptions o;
   GICI_RETURN_IF_ERROR(check_member("--mode", a.mode, {"spp", "rtd", "rtk", "ppp"}));
@@ -125,34 +164,10 @@ Result<PosOptions> to_options(const PosArgs& a) {
     o.excluded.push_back(*sat);
   }
   if (!a.exclude_file.empty()) {
-    std::FILE* f = std::fopen(a.exclude_file.c_str(), "rb");
-    if (f == nullptr)
-      return make_error(Errc::kIo, "--exclude-file {}: cannot open", a.exclude_file);
-    std::string text;
-    char buffer[4096];
-    for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, f)) > 0;)
-      text.append(buffer, n);
-    std::fclose(f);
-    if (text.size() > 1'000'000)
-      return make_error(Errc::kInvalidArgument, "--exclude-file {}: larger than 1 MB",
-                        a.exclude_file);
-    std::string item;
-    text += '\n';
-    for (const char c : text) {
-      if (c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == ',') {
-        if (!item.empty()) {
-          auto sat = parse_sat_id(item);
-          if (!sat.ok())
-            return make_error(Errc::kInvalidArgument,
-                              "--exclude-file {}: '{}' is not a satellite such as G01",
-                              a.exclude_file, item);
-          o.excluded.push_back(*sat);
-          item.clear();
-        }
-      } else {
-        item += c;
-      }
-    }
+    auto listed = read_satellite_list_file(a.exclude_file);
+    if (!listed.ok())
+      return make_error(listed.error().code(), "--exclude-file {}", listed.error().message());
+    o.excluded.insert(o.excluded.end(), listed->begin(), listed->end());
   }
   o.sp3 = split_list(a.sp3);
   o.clock = split_list(a.clk);

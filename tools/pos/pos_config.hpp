@@ -29,6 +29,8 @@
 #pragma once
 
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "gici/core/config.hpp"
 #include "gici/core/result.hpp"
@@ -64,6 +66,12 @@ void describe(config::Visitor& v, PosArgs& args);
 
 // Comma-separated list; empty items are dropped.
 std::vector<std::string> split_list(const std::string& text);
+
+// Satellites ("G01 G03,E12", separated by blanks, tabs, new lines or commas);
+// an item that is not a satellite is an error naming `source` and the item.
+Result<std::vector<SatId>> parse_satellite_list(std::string_view text, std::string_view source);
+// The same from a file (at most 1 MB; kIo when it cannot be read).
+Result<std::vector<SatId>> read_satellite_list_file(const std::string& path);
 
 // The run's options from the settings (kInvalidArgument naming the option).
 Result<PosOptions> to_options(const PosArgs& args);
