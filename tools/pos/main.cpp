@@ -362,7 +362,8 @@ int main(int argc, char** argv) {
       ->allow_extra_args(false);
   app.add_option("--antex", antex,
                  "ANTEX file with the satellite antenna offsets applied to the SP3 positions "
-                 "(repeatable)")
+                 "(repeatable); ppp: also the satellites' PCV and, without --rcv-antex, the "
+                 "receiver antenna (PCO and PCV, by the header's ANT # / TYPE)")
       ->allow_extra_args(false);
   app.add_option("--missing-sat-antenna", args.missing_sat_antenna,
                  "With --sp3, a satellite without an ANTEX entry: reject (not used) or com "
