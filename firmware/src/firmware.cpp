@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <system_error>
 
 #include "gici/core/logging.hpp"
@@ -18,6 +19,7 @@
 #include "gici/replay/replay_manifest.hpp"
 #include "gici/replay/rinex_replay.hpp"
 #include "gici/rinex/obs_reader.hpp"
+#include "gici/scenario/scenario.hpp"
 #include "gici/sim/sim_backend.hpp"
 #include "gici/sim/sim_bmi088.hpp"
 #include "gici/sim/sim_clock.hpp"
@@ -39,6 +41,10 @@ constexpr int kReceiverFifoIdleCharTimes = 4;
 // The IMU thread's read timeout (board time): a stop request is seen at least
 // this often.
 constexpr std::int64_t kImuReadTimeoutNs = 200'000'000;
+// The PPS thread's wait (board time): a stop request is seen at least this often.
+constexpr std::int64_t kPpsWaitTimeoutNs = 200'000'000;
+// PPS edges between the PPS thread and the estimator thread.
+constexpr std::size_t kPpsRingEdges = 64;
 // SPP: a solve longer than this (wall time) is counted as over budget.
 constexpr std::int64_t kSppBudgetNs = 50'000'000;
 // Ephemerides kept per satellite (gici-pos keeps 128: Galileo I/NAV and F/NAV
@@ -58,50 +64,128 @@ std::string speed_text(const ReplayConfig& replay) {
 // FIFO read (plus `slack_ns`, 0 in the firmware): while the IMU runs, only the
 // IMU thread moves the clock, and a replay repeats exactly. The receiver
 // still gets every byte at its arrival time. Real-time replays do not need it.
-class PacedUart final : public hal::Uart {
+}  // namespace
+
+// Holds a device wait to the board time of the IMU thread's last FIFO read
+// (see above): returns the timeout to wait with, at most `timeout_ns`, once
+// the clock is behind that time; nullopt: unpaced (the IMU is done or the
+// wait was cancelled).
+class ImuPacer {
  public:
-  PacedUart(hal::Uart& inner, const hal::Clock& clock, const std::atomic<std::int64_t>& progress,
-            const std::atomic<bool>& imu_done, WakeSignal& progress_signal, std::int64_t slack_ns)
-      : inner_(inner),
-        clock_(clock),
+  ImuPacer(const hal::Clock& clock, const std::atomic<std::int64_t>& progress,
+           const std::atomic<bool>& imu_done, WakeSignal& progress_signal, std::int64_t slack_ns)
+      : clock_(clock),
         progress_(progress),
         imu_done_(imu_done),
         progress_signal_(progress_signal),
         slack_ns_(slack_ns) {}
 
-  Result<hal::UartRead> read(std::span<std::uint8_t> buf, std::int64_t timeout_ns) override {
+  // `reached`: how far the caller's waits have run to their deadline (the
+  // caller sets it after a wait that timed out). A wait may go up to the
+  // IMU's time itself (a zero timeout when the clock is there); once it has
+  // reached it, the next one waits for the IMU to move on.
+  std::optional<std::int64_t> bounded_timeout(std::int64_t timeout_ns,
+                                              const std::atomic<bool>& cancelled,
+                                              std::int64_t reached) const {
     for (;;) {
       const WakeSignal::Ticket ticket = progress_signal_.prepare_wait();
-      if (cancelled_.load(std::memory_order_acquire) || imu_done_.load(std::memory_order_acquire)) {
+      if (cancelled.load(std::memory_order_acquire) || imu_done_.load(std::memory_order_acquire)) {
         progress_signal_.cancel_wait();
-        return inner_.read(buf, timeout_ns);
+        return std::nullopt;
       }
       const std::int64_t now = clock_.now();
       const std::int64_t limit = progress_.load(std::memory_order_acquire) + slack_ns_;
-      if (now < limit) {
+      if (limit > reached && now <= limit) {
         progress_signal_.cancel_wait();
-        return inner_.read(buf, std::min(timeout_ns, limit - now));
+        return std::min(timeout_ns, limit - now);
       }
       progress_signal_.wait(ticket);
     }
+  }
+  void wake() const noexcept { progress_signal_.notify(); }
+
+ private:
+  const hal::Clock& clock_;
+  const std::atomic<std::int64_t>& progress_;
+  const std::atomic<bool>& imu_done_;
+  WakeSignal& progress_signal_;
+  const std::int64_t slack_ns_;
+};
+
+namespace {
+
+// `coverage`: board time up to which every byte the line handed on has been
+// read (set after a read that ran to its deadline without data).
+class PacedUart final : public hal::Uart {
+ public:
+  PacedUart(hal::Uart& inner, const ImuPacer& pacer, const hal::Clock& clock,
+            std::atomic<std::int64_t>& coverage)
+      : inner_(inner), pacer_(pacer), clock_(clock), coverage_(coverage) {}
+
+  Result<hal::UartRead> read(std::span<std::uint8_t> buf, std::int64_t timeout_ns) override {
+    const std::optional<std::int64_t> t = pacer_.bounded_timeout(timeout_ns, cancelled_, reached_);
+    if (!t)
+      return inner_.read(buf, timeout_ns);
+    const std::int64_t deadline = clock_.now() + *t;
+    Result<hal::UartRead> r = inner_.read(buf, *t);
+    if (r.ok() && r->bytes == 0) {
+      reached_ = deadline;
+      coverage_.store(deadline, std::memory_order_release);
+    }
+    return r;
   }
   Status write(std::span<const std::uint8_t> data) override { return inner_.write(data); }
   void cancel() override {
     cancelled_.store(true, std::memory_order_release);
     inner_.cancel();
-    progress_signal_.notify();
+    pacer_.wake();
   }
   [[nodiscard]] std::uint32_t baud() const noexcept override { return inner_.baud(); }
   [[nodiscard]] std::string_view name() const noexcept override { return inner_.name(); }
 
  private:
   hal::Uart& inner_;
+  const ImuPacer& pacer_;
   const hal::Clock& clock_;
-  const std::atomic<std::int64_t>& progress_;
-  const std::atomic<bool>& imu_done_;
-  WakeSignal& progress_signal_;
-  const std::int64_t slack_ns_;
+  std::atomic<std::int64_t>& coverage_;
   std::atomic<bool> cancelled_{false};
+  std::int64_t reached_ = std::numeric_limits<std::int64_t>::min();
+};
+
+// The PPS input held to the IMU thread like the receiver UART (max-speed
+// replay with an IMU): its waits never run the simulated clock ahead.
+class PacedPps final : public hal::PpsSource {
+ public:
+  PacedPps(hal::PpsSource& inner, const ImuPacer& pacer, const hal::Clock& clock,
+           std::atomic<std::int64_t>& coverage)
+      : inner_(inner), pacer_(pacer), clock_(clock), coverage_(coverage) {}
+
+  Result<hal::PpsEdge> wait_edge(std::int64_t timeout_ns) override {
+    const std::optional<std::int64_t> t = pacer_.bounded_timeout(timeout_ns, cancelled_, reached_);
+    if (!t)
+      return inner_.wait_edge(timeout_ns);
+    const std::int64_t deadline = clock_.now() + *t;
+    Result<hal::PpsEdge> r = inner_.wait_edge(*t);
+    if (!r.ok() && r.error().code() == Errc::kTimeout) {
+      reached_ = deadline;
+      coverage_.store(deadline, std::memory_order_release);
+    }
+    return r;
+  }
+  void cancel() override {
+    cancelled_.store(true, std::memory_order_release);
+    inner_.cancel();
+    pacer_.wake();
+  }
+  [[nodiscard]] std::string_view name() const noexcept override { return inner_.name(); }
+
+ private:
+  hal::PpsSource& inner_;
+  const ImuPacer& pacer_;
+  const hal::Clock& clock_;
+  std::atomic<std::int64_t>& coverage_;
+  std::atomic<bool> cancelled_{false};
+  std::int64_t reached_ = std::numeric_limits<std::int64_t>::min();
 };
 
 std::string describe_model(const bmi088::Bmi088Config& c) {
@@ -124,10 +208,19 @@ Firmware::Firmware(const FirmwareConfig& config) : config_(config) {
   estimator_thread_.wanted = config.threads.estimator;
   imu_thread_.name = "imu";
   imu_thread_.wanted = config.threads.imu;
+  pps_thread_.name = "pps";
+  pps_thread_.wanted = config.threads.receiver;  // as time-critical as the receiver line
+  export_thread_.name = "export";
+  export_thread_.wanted = config.threads.exporter;
 }
 
 const std::vector<EpochSolution>& Firmware::solutions() const noexcept {
   return spp_->history();
+}
+
+const std::vector<NavEpoch>& Firmware::navigation() const noexcept {
+  static const std::vector<NavEpoch> kNone;
+  return nav_ ? nav_->history() : kNone;
 }
 
 Firmware::~Firmware() = default;
@@ -235,6 +328,7 @@ Status Firmware::open_sim_folder(const std::string& dir, sim::SimBackend& backen
   options.start_ns = kReplayStartNs;
   options.latency_ns = kReplayLatencyNs;
   options.origin = origin;
+  options.time_logs = imu_recording_ != nullptr;  // for the PPS clock model
   for (GnssSystem s : kAllSystems)
     options.lookahead_s[static_cast<std::size_t>(s)] = gnss::ephemeris_validity_s(s);
   replay::RinexReplayStats stats;
@@ -250,8 +344,10 @@ Status Firmware::open_sim_folder(const std::string& dir, sim::SimBackend& backen
   report_.replay.signals_left_out = stats.signals_left_out;
   report_.replay.ephemerides = stats.ephemerides;
   report_.replay.ephemerides_not_encoded = stats.ephemerides_not_encoded;
-  if (imu_recording_)
+  if (imu_recording_) {
     GICI_RETURN_IF_ERROR(open_imu(backend, kReplayStartNs - origin.ns()));
+    GICI_RETURN_IF_ERROR(open_navigation(backend, dir, kReplayStartNs - origin.ns()));
+  }
   return Status::success();
 }
 
@@ -294,6 +390,73 @@ Status Firmware::open_imu(sim::SimBackend& backend, std::int64_t offset_ns) {
   report_.replay.imu_rate_hz = rec.rate_hz;
   report_.replay.imu_model = describe_model(imu_config);
   imu_slack_ns_ = 0;  // the paced receiver never runs the clock ahead of the IMU (PacedUart)
+  if (lossless) {
+    lockstep_ = true;
+    pacer_ = std::make_unique<ImuPacer>(*sim_clock_, imu_progress_ns_, imu_done_, imu_progress_,
+                                        imu_slack_ns_);
+  }
+  return Status::success();
+}
+
+// GPS time and GNSS/INS for a replay with an IMU: a PPS input on whole GPS
+// seconds of the replay's timeline (the receiver's TIME logs name them), the
+// navigation stage and the IMU-rate export.
+Status Firmware::open_navigation(sim::SimBackend& backend, const std::string& dir,
+                                 std::int64_t offset_ns) {
+  NavStageConfig nav;
+  const std::string scenario = (std::filesystem::path(dir) / "scenario.yaml").string();
+  std::error_code ec;
+  if (std::filesystem::exists(scenario, ec)) {
+    // The scenario simulator's folder: its antenna lever arm, and a car whose
+    // body axes are the IMU's (forward-right-down): the non-holonomic
+    // constraint applies.
+    auto sc = scenario::load_scenario_yaml(scenario);
+    if (!sc.ok())
+      return sc.error().with_context("replay");
+    nav.lc.lever_arm_body_m = sc->lever_arm_b_m;
+    nav.lc.non_holonomic = true;
+    report_.nav.lever_arm_source = scenario;
+  } else {
+    report_.nav.lever_arm_source = "none (antenna at the IMU)";
+  }
+  for (int k = 0; k < 3; ++k)
+    report_.nav.lever_arm_m[static_cast<std::size_t>(k)] = nav.lc.lever_arm_body_m[k];
+  report_.nav.non_holonomic = nav.lc.non_holonomic;
+  nav.history = kSolutionHistory;
+  auto stage = NavStage::create(nav);
+  if (!stage.ok())
+    return stage.error();
+  nav_ = std::move(*stage);
+
+  // Edges at board offset_ns + k s: the whole GPS seconds (board = GPS + offset).
+  constexpr std::int64_t kSecond = 1'000'000'000;
+  sim::SimPpsConfig pps;
+  pps.offset_ns = ((offset_ns % kSecond) + kSecond) % kSecond;
+  auto added = backend.add_pps("pps", pps);
+  if (!added.ok())
+    return added.error().with_context("replay PPS");
+  auto source = backend.open_pps("pps");
+  if (!source.ok())
+    return source.error();
+  pps_raw_ = std::move(*source);
+  if (pacer_) {
+    pps_ = std::make_unique<PacedPps>(*pps_raw_, *pacer_, backend.clock(), pps_progress_ns_);
+  } else {
+    pps_ = std::move(pps_raw_);
+  }
+  pps_ring_ = std::make_unique<SpscRing<hal::PpsEdge>>(kPpsRingEdges);
+
+  ExportConfig exp;
+  for (int k = 0; k < 3; ++k)
+    exp.output_lever_arm_body_m[static_cast<std::size_t>(k)] = nav.lc.lever_arm_body_m[k];
+  export_ring_ = std::make_unique<SpscRing<ImuSample>>(config_.rings.imu_samples);
+  auto stage_export = ExportStage::create(exp, *export_ring_, export_ready_, nullptr,
+                                          nav_->handover(), backend.clock(), ExportSinks{});
+  if (!stage_export.ok())
+    return stage_export.error().with_context("export");
+  export_ = std::move(*stage_export);
+  report_.nav.present = true;
+  report_.nav.lockstep = lockstep_;
   return Status::success();
 }
 
@@ -320,11 +483,16 @@ Status Firmware::open_receiver() {
     return uart.error();
   uart_ = std::move(*uart);
   hal::Uart* line = uart_.get();
-  if (imu_ && !config_.replay.speed_factor) {
-    paced_uart_ = std::make_unique<PacedUart>(*uart_, backend_->clock(), imu_progress_ns_,
-                                              imu_done_, imu_progress_, imu_slack_ns_);
+  if (pacer_) {
+    paced_uart_ = std::make_unique<PacedUart>(*uart_, *pacer_, backend_->clock(), rx_progress_ns_);
     line = paced_uart_.get();
   }
+  // What the receiver UART's FIFO can still hold back after a read returns:
+  // its trigger level plus its idle timeout, in character times (10 bits),
+  // twice over. Chunks handed on later started no earlier than this before.
+  rx_holdback_ns_ =
+      2 * (static_cast<std::int64_t>(kReceiverFifoTriggerBytes) + kReceiverFifoIdleCharTimes) * 10 *
+      1'000'000'000 / std::max<std::int64_t>(1, line->baud());
   ring_ = std::make_unique<drivers::uart_stream::ByteRing>(config_.rings.gnss_bytes);
   // An as-fast-as-possible replay waits for ring space (lossless, repeatable);
   // anything in real time drops and counts, as the line would not wait.
@@ -336,38 +504,109 @@ Status Firmware::open_receiver() {
   stage_ = std::make_unique<GnssStreamStage>(report_.device, *ring_, data_ready_, space_);
   spp_ = std::make_unique<SppStage>(firmware_spp_config(), kEphemeridesPerSatellite,
                                     kSolutionHistory, kSppBudgetNs);
-  decoder_ = std::make_unique<drivers::tersus::Oem4Decoder>(*spp_);
+  router_ = std::make_unique<NavLogRouter>(*spp_, nav_.get(), *stage_);
+  decoder_ = std::make_unique<drivers::tersus::Oem4Decoder>(*router_);
   stage_->set_decoder(decoder_.get());
   return Status::success();
 }
 
-// Drains both rings, sleeping on data_ready while both are empty; ends when
-// every producer is done and its ring is empty (a stop request ends the
-// producers first, so what they pushed before stopping is still counted).
+// Board time up to which every producer has handed on all it will: a
+// max-speed replay processes inputs only up to here, in board-time order, so
+// the result does not depend on how the threads ran (lockstep). Real time:
+// no limit (whatever is in the rings, oldest first).
+std::int64_t Firmware::merge_horizon() const noexcept {
+  constexpr std::int64_t kOpen = std::numeric_limits<std::int64_t>::max();
+  if (!lockstep_)
+    return kOpen;
+  std::int64_t h = kOpen;
+  if (!producer_done_.load(std::memory_order_acquire))
+    h = std::min(h, rx_progress_ns_.load(std::memory_order_acquire) - rx_holdback_ns_);
+  if (imu_sink_ && !imu_done_.load(std::memory_order_acquire))
+    h = std::min(h, imu_progress_ns_.load(std::memory_order_acquire));
+  if (pps_ring_ && !pps_done_.load(std::memory_order_acquire))
+    h = std::min(h, pps_progress_ns_.load(std::memory_order_acquire));
+  return h;
+}
+
+// Takes inputs from the three rings in board-time order (ties: PPS edge,
+// receiver bytes, IMU sample) up to `horizon`; returns how many.
+std::size_t Firmware::process_merged(std::int64_t horizon) {
+  constexpr std::int64_t kNone = std::numeric_limits<std::int64_t>::max();
+  std::size_t n = 0;
+  for (;;) {
+    const hal::PpsEdge* edge = pps_ring_ ? pps_ring_->front() : nullptr;
+    const drivers::uart_stream::ByteChunk* chunk = ring_->front();
+    const ImuSample* sample = imu_sink_ ? imu_sink_->peek() : nullptr;
+    const std::int64_t t_pps = edge ? edge->t_ns : kNone;
+    const std::int64_t t_rx = chunk ? chunk->t_first_byte_ns : kNone;
+    const std::int64_t t_imu = sample ? sample->t.ns() : kNone;
+    const std::int64_t t = std::min({t_pps, t_rx, t_imu});
+    if ((edge == nullptr && chunk == nullptr && sample == nullptr) || t > horizon)
+      return n;
+    if (edge != nullptr && t_pps == t) {
+      if (nav_)
+        nav_->on_pps_edge(*edge);
+      pps_ring_->pop();
+    } else if (chunk != nullptr && t_rx == t) {
+      stage_->drain(1);
+    } else {
+      const ImuSample copy = *sample;
+      imu_sink_->take();
+      on_imu_sample(copy);
+    }
+    ++n;
+  }
+}
+
+void Firmware::on_imu_sample(const ImuSample& sample) {
+  if (!nav_)
+    return;
+  nav_->on_imu(sample);
+  if (!export_)
+    return;
+  const timing::GpsConversion gps = nav_->clock().to_gps(sample.t.ns());
+  const bool timed = gps.quality == timing::ClockQuality::kLocked ||
+                     gps.quality == timing::ClockQuality::kHoldover ||
+                     gps.quality == timing::ClockQuality::kConverging;
+  export_->set_gps_minus_board_ns(timed ? gps.gps.ns() - sample.t.ns() : ExportStage::kNoGpsTime);
+  if (!export_ring_->try_push(sample))
+    return;  // counted by the ring (overflow)
+  if (lockstep_) {
+    export_->drain();  // in order, on this thread: the output repeats exactly
+  } else {
+    export_ready_.notify();
+  }
+}
+
+// Merges the rings (see merge_horizon), sleeping on data_ready while nothing
+// can be taken; ends when every producer is done and its ring is empty (a
+// stop request ends the producers first, so what they pushed before
+// stopping is still counted).
 void Firmware::estimator_loop() {
+  constexpr std::int64_t kOpen = std::numeric_limits<std::int64_t>::max();
   for (;;) {
     const WakeSignal::Ticket ticket = data_ready_.prepare_wait();
-    std::size_t n = stage_->drain();
-    if (imu_sink_)
-      n += imu_sink_->drain();
+    // Done flags before the rings: what a producer pushed before it said so is seen.
+    const bool gnss_done = producer_done_.load(std::memory_order_acquire);
+    const bool imu_finished = !imu_sink_ || imu_done_.load(std::memory_order_acquire);
+    const bool pps_finished = !pps_ring_ || pps_done_.load(std::memory_order_acquire);
+    const std::size_t n = process_merged(merge_horizon());
     if (n > 0) {
       data_ready_.cancel_wait();
       continue;
     }
-    const bool gnss_done =
-        producer_done_.load(std::memory_order_acquire) && ring_->front() == nullptr;
-    const bool imu_finished =
-        !imu_sink_ || (imu_done_.load(std::memory_order_acquire) && imu_ring_->front() == nullptr);
-    if (gnss_done && imu_finished) {
+    const bool empty = ring_->front() == nullptr && (!imu_sink_ || imu_ring_->front() == nullptr) &&
+                       (!pps_ring_ || pps_ring_->front() == nullptr);
+    if (gnss_done && imu_finished && pps_finished && empty) {
       data_ready_.cancel_wait();
       break;
     }
     data_ready_.wait(ticket);
   }
-  stage_->drain();
-  if (imu_sink_)
-    imu_sink_->drain();
+  process_merged(kOpen);
   stage_->finish();
+  export_input_done_.store(true, std::memory_order_release);
+  export_ready_.notify();
 }
 
 Status Firmware::run() {
@@ -384,8 +623,11 @@ Status Firmware::run() {
     imu_thread = start_thread(imu_thread_, [this, &imu_status] {
       while (!stop_requested_.load(std::memory_order_acquire) && !imu_reader_->past_end()) {
         const Status step = imu_reader_->step(kImuReadTimeoutNs);
-        imu_progress_ns_.store(backend_->clock().now(), std::memory_order_release);
+        const std::int64_t progress = backend_->clock().now();
+        imu_progress_ns_.store(progress, std::memory_order_release);
         imu_progress_.notify();
+        if (lockstep_)
+          wait_for_catch_up(progress);
         if (!step.ok()) {
           if (step.error().code() != Errc::kEndOfStream)
             imu_status = step;
@@ -395,17 +637,43 @@ Status Firmware::run() {
       imu_done_.store(true, std::memory_order_release);
       imu_progress_.notify();
       data_ready_.notify();
+      end_pps_when_inputs_end();
     });
   }
+  std::thread pps_thread;
+  if (pps_) {
+    pps_thread = start_thread(pps_thread_, [this] { pps_loop(); });
+  }
+  std::thread export_thread;
+  if (export_ && !lockstep_) {
+    export_thread = start_thread(export_thread_, [this] { export_->run(export_input_done_); });
+  }
   std::thread receiver = start_thread(receiver_thread_, [this, &receiver_status] {
-    receiver_status = reader_->run(kReadTimeoutNs);
+    // reader_->run(), publishing how far the line has been read after every read.
+    while (!stop_requested_.load(std::memory_order_acquire)) {
+      const Status step = reader_->step(kReadTimeoutNs);
+      // (lockstep: the paced line publishes how far it has read, rx_progress_ns_)
+      data_ready_.notify();
+      caught_up_.notify();
+      if (!step.ok()) {
+        if (step.error().code() != Errc::kEndOfStream)
+          receiver_status = step;
+        break;
+      }
+    }
     producer_done_.store(true, std::memory_order_release);
     data_ready_.notify();
+    caught_up_.notify();
+    end_pps_when_inputs_end();
   });
   receiver.join();
   if (imu_thread.joinable())
     imu_thread.join();
+  if (pps_thread.joinable())
+    pps_thread.join();
   estimator.join();
+  if (export_thread.joinable())
+    export_thread.join();
   if (receiver_status.ok() && !imu_status.ok())
     receiver_status = imu_status;
 
@@ -423,6 +691,51 @@ Status Firmware::run() {
   return receiver_status;
 }
 
+// Lockstep: the IMU thread's next FIFO wait would move the simulated clock on;
+// it first lets the receiver and PPS threads read up to `progress`, so every
+// byte and edge is taken at its own board time.
+void Firmware::wait_for_catch_up(std::int64_t progress) {
+  for (;;) {
+    const WakeSignal::Ticket ticket = caught_up_.prepare_wait();
+    const bool rx = producer_done_.load(std::memory_order_acquire) ||
+                    rx_progress_ns_.load(std::memory_order_acquire) >= progress;
+    const bool pps = !pps_ || pps_done_.load(std::memory_order_acquire) ||
+                     pps_progress_ns_.load(std::memory_order_acquire) >= progress;
+    if ((rx && pps) || stop_requested_.load(std::memory_order_acquire)) {
+      caught_up_.cancel_wait();
+      return;
+    }
+    caught_up_.wait(ticket);
+  }
+}
+
+// Nothing is left to time once the receiver and the IMU are done.
+void Firmware::end_pps_when_inputs_end() {
+  if (pps_ && producer_done_.load(std::memory_order_acquire) &&
+      (!imu_reader_ || imu_done_.load(std::memory_order_acquire)))
+    pps_->cancel();
+}
+
+// PPS edges into the PPS ring for the estimator thread, which owns the clock
+// model. Ends at cancel() (the receiver's end, or a stop request).
+void Firmware::pps_loop() {
+  for (;;) {
+    const Result<hal::PpsEdge> edge = pps_->wait_edge(kPpsWaitTimeoutNs);
+    if (edge.ok()) {
+      if (!pps_ring_->try_push(*edge))
+        pps_ring_overflow_.fetch_add(1, std::memory_order_relaxed);
+    } else if (edge.error().code() != Errc::kTimeout) {
+      break;
+    }
+    // (lockstep: the paced input publishes how far it has waited, pps_progress_ns_)
+    data_ready_.notify();
+    caught_up_.notify();
+  }
+  pps_done_.store(true, std::memory_order_release);
+  data_ready_.notify();
+  caught_up_.notify();
+}
+
 void Firmware::request_stop(std::string_view reason) {
   const std::size_t n = std::min(reason.size(), sizeof(stop_reason_) - 1);
   std::memcpy(stop_reason_, reason.data(), n);
@@ -435,6 +748,11 @@ void Firmware::request_stop(std::string_view reason) {
   imu_progress_.notify();
   if (stage_)
     stage_->stop();
+  if (pps_)
+    pps_->cancel();
+  if (export_)
+    export_->stop();
+  caught_up_.notify();
 }
 
 void Firmware::collect_report(double wall_seconds) {
@@ -457,6 +775,25 @@ void Firmware::collect_report(double wall_seconds) {
     report_.imu.ring_overflow = imu_ring_->overflow_count();
     report_.imu.ring_high_water = imu_ring_->high_water();
     report_.imu.realtime = imu_thread_.realtime_applied.load();
+  }
+  if (nav_) {
+    NavReport& n = report_.nav;
+    n.counts = nav_->counts();
+    n.clock = nav_->clock().counters();
+    n.clock_quality = std::string(timing::to_string(nav_->clock().quality()));
+    n.clock_locked_since_ns = nav_->clock().locked_since_ns();
+    n.lc = nav_->estimator().counters();
+    n.lc_status = ins::to_string(nav_->estimator().status());
+    n.pps_ring_overflow = pps_ring_overflow_.load();
+    n.time_logs = router_->time_logs();
+    n.has_last = !nav_->history().empty();
+    if (n.has_last)
+      n.last = nav_->history().back();
+    if (export_) {
+      n.exported = export_->counters();
+      n.latency = export_->latency();
+      n.export_ring_overflow = export_ring_->overflow_count();
+    }
   }
   report_.receiver_realtime = receiver_thread_.realtime_applied.load();
   report_.estimator_realtime = estimator_thread_.realtime_applied.load();

@@ -1,5 +1,6 @@
 #include "gici/fw/gnss_stream_stage.hpp"
 
+#include <limits>
 #include <span>
 
 #include "gici/core/logging.hpp"
@@ -15,8 +16,16 @@ GnssStreamStage::GnssStreamStage(std::string_view source_name, drivers::uart_str
     : source_name_(source_name), ring_(ring), data_ready_(data_ready), space_(space) {}
 
 std::size_t GnssStreamStage::drain() {
+  return drain(std::numeric_limits<std::size_t>::max());
+}
+
+std::size_t GnssStreamStage::drain(std::size_t max_chunks) {
   std::size_t processed = 0;
-  while (drivers::uart_stream::ByteChunk* chunk = ring_.front()) {
+  while (processed < max_chunks) {
+    drivers::uart_stream::ByteChunk* chunk = ring_.front();
+    if (chunk == nullptr)
+      break;
+    current_chunk_t_ns_ = chunk->t_first_byte_ns;
     if (counts_.first_chunk_t_ns < 0)
       counts_.first_chunk_t_ns = chunk->t_first_byte_ns;
     counts_.last_chunk_t_ns = chunk->t_first_byte_ns;

@@ -99,28 +99,34 @@ ImuReaderStats ImuReader::stats() const noexcept {
   return s;
 }
 
+void ImuSampleSink::take() noexcept {
+  const ImuSample* s = ring_.front();
+  if (s == nullptr)
+    return;
+  const std::int64_t t = s->t.ns();
+  if (counts_.samples == 0) {
+    counts_.first_t_ns = t;
+  } else {
+    if (t <= counts_.last_t_ns)
+      ++counts_.non_increasing;
+    counts_.max_gap_ns = std::max(counts_.max_gap_ns, t - counts_.last_t_ns);
+  }
+  counts_.last_t_ns = t;
+  for (std::size_t k = 0; k < 3; ++k) {
+    counts_.accel_sum[k] += s->accel_m_s2[k];
+    counts_.gyro_sum[k] += s->gyro_rad_s[k];
+  }
+  ++counts_.samples;
+  ring_.pop();
+  space_.notify();
+}
+
 std::size_t ImuSampleSink::drain() noexcept {
   std::size_t n = 0;
-  while (ImuSample* s = ring_.front()) {
-    const std::int64_t t = s->t.ns();
-    if (counts_.samples == 0) {
-      counts_.first_t_ns = t;
-    } else {
-      if (t <= counts_.last_t_ns)
-        ++counts_.non_increasing;
-      counts_.max_gap_ns = std::max(counts_.max_gap_ns, t - counts_.last_t_ns);
-    }
-    counts_.last_t_ns = t;
-    for (std::size_t k = 0; k < 3; ++k) {
-      counts_.accel_sum[k] += s->accel_m_s2[k];
-      counts_.gyro_sum[k] += s->gyro_rad_s[k];
-    }
-    ++counts_.samples;
-    ring_.pop();
+  while (ring_.front() != nullptr) {
+    take();
     ++n;
   }
-  if (n > 0)
-    space_.notify();
   return n;
 }
 

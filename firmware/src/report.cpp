@@ -94,6 +94,39 @@ void append_imu(Appender& put, const ImuReport& m) {
       m.driver.fifo_overflows, m.driver.dropped_frames);
 }
 
+// What the navigation produced (a function of the inputs in a lockstep replay).
+void append_nav(Appender& put, const NavReport& n) {
+  const NavStageCounts& c = n.counts;
+  put("  navigation (GNSS/INS loose coupling on the SPP solutions):\n");
+  put("    lever arm {:.3f} {:.3f} {:.3f} m ({}), non-holonomic constraint {}\n", n.lever_arm_m[0],
+      n.lever_arm_m[1], n.lever_arm_m[2], n.lever_arm_source, n.non_holonomic ? "on" : "off");
+  put("    time: {} PPS edges, {} TIME logs; clock model {} (locked since board {:.3f} s), "
+      "edges accepted {}, refused {} outlier, {} unpaired, {} spurious, {} steps\n",
+      c.pps_edges, c.time_messages, n.clock_quality,
+      static_cast<double>(n.clock_locked_since_ns) * 1e-9, n.clock.accepted_edges,
+      n.clock.outlier_edges, n.clock.unpaired_edges, n.clock.spurious_edges,
+      n.clock.steps_detected);
+  put("    GNSS epochs: {} offered, {} fed, {} without a fine time, {} not solved, {} refused\n",
+      c.gnss_epochs, c.gnss_fed, c.gnss_without_time, c.gnss_not_solved, c.gnss_refused);
+  put("    IMU samples: {} ({} refused); estimator status at the end: {}\n", c.imu_samples,
+      c.imu_refused, n.lc_status);
+  put("    epoch solutions: {}", c.epochs_solved);
+  for (std::size_t i = 0; i < c.by_status.size(); ++i) {
+    if (c.by_status[i] > 0)
+      put(", {} {}", ins::to_string(static_cast<ins::LcStatus>(i)), c.by_status[i]);
+  }
+  put("\n");
+  if (n.has_last) {
+    put("    last epoch {}: {} antenna ECEF {:.3f} {:.3f} {:.3f} m\n",
+        gps_time_text(n.last.time.ns() / 1'000'000), ins::to_string(n.last.status),
+        n.last.antenna_position_ecef_m.x(), n.last.antenna_position_ecef_m.y(),
+        n.last.antenna_position_ecef_m.z());
+  }
+  const ExportCounters& e = n.exported;
+  put("    IMU-rate export: {} samples, {} without a state yet, {} records, {} refused, {} stale\n",
+      e.samples, e.no_state, e.records, e.samples_refused, e.stale_samples);
+}
+
 }  // namespace
 
 std::string format_received(const FirmwareReport& r) {
@@ -125,6 +158,8 @@ std::string format_received(const FirmwareReport& r) {
   append_spp(put, r.spp);
   if (r.imu.present)
     append_imu(put, r.imu);
+  if (r.nav.present && r.nav.lockstep)
+    append_nav(put, r.nav);
   return out;
 }
 
@@ -183,6 +218,28 @@ std::string format_report(const FirmwareReport& r) {
         d.anchor_rejects, d.accel_frames, d.gyro_frames, d.bus_errors, d.chip_id_faults,
         d.fifo_overflows, d.config_mismatches, d.stuck_faults, d.fifo_data_faults,
         d.interrupt_timeouts, d.resets, d.reset_failures, d.transitions, d.verify_reads);
+  }
+  if (r.nav.present) {
+    if (!r.nav.lockstep)
+      append_nav(put, r.nav);
+    const LatencyHistogram& h = r.nav.latency;
+    if (r.nav.lockstep) {
+      put("  export latency: not measured (a lockstep replay runs the export on the estimator "
+          "thread, behind the simulated clock; replay with --speed 1 to measure it)\n");
+    } else {
+      put("  export latency (data-ready to record written, board clock): {} samples, mean {:.1f} "
+          "us, p50 <= {:g} us, p99 <= {:g} us, max {:.1f} us; export ring overflow {}, PPS ring "
+          "overflow {}\n",
+          h.count(), h.mean_ns() * 1e-3, h.quantile_upper_us(0.5), h.quantile_upper_us(0.99),
+          static_cast<double>(h.max_ns()) * 1e-3, r.nav.export_ring_overflow,
+          r.nav.pps_ring_overflow);
+    }
+    const NavStageCounts& c = r.nav.counts;
+    if (c.gnss_fed > 0) {
+      put("  GNSS/INS solve (add_gnss) time: mean {:.1f} us, max {:.1f} us\n",
+          static_cast<double>(c.add_gnss_ns_total) * 1e-3 / static_cast<double>(c.gnss_fed),
+          static_cast<double>(c.add_gnss_ns_max) * 1e-3);
+    }
   }
   put("  threads: receiver {}, estimator {}{}; memory {}\n",
       r.receiver_realtime ? "SCHED_FIFO" : "normal", r.estimator_realtime ? "SCHED_FIFO" : "normal",

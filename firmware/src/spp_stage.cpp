@@ -30,7 +30,8 @@ void SppStage::on_observations(const ObsEpoch& epoch, const drivers::tersus::Oem
   (void)frame;
   ++counts_.epochs;
   const auto t0 = std::chrono::steady_clock::now();
-  const gnss::SppSolution sol = solver_.solve(epoch, states_, iono_);
+  last_solution_ = solver_.solve(epoch, states_, iono_);
+  const gnss::SppSolution& sol = last_solution_;
   const std::int64_t ns =
       std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0)
           .count();

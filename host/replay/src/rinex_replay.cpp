@@ -128,6 +128,7 @@ Result<ReplayPlan> plan_rinex_replay(const std::string& obs_path,
   std::size_t next_due = 0;
   std::optional<GpsTime> origin = options.origin;
   std::optional<GpsTime> previous;
+  std::int64_t last_time_log_s = 0;
   tersus::Oem4FrameOptions frame_options;
   for (;;) {
     if (options.max_epochs != 0 && st.epochs >= options.max_epochs)
@@ -151,13 +152,47 @@ Result<ReplayPlan> plan_rinex_replay(const std::string& obs_path,
     st.last_epoch = epoch->time;
     ++st.epochs;
 
+    // TIME logs for the whole seconds in (previous epoch, this epoch], each its
+    // own burst (the PPS message comes before the epoch's logs).
+    if (options.time_logs) {
+      constexpr std::int64_t kSecond = 1'000'000'000;
+      std::int64_t first_s = epoch->time.ns() / kSecond;  // floor: GPS time is positive
+      if (st.epochs > 1)
+        first_s = last_time_log_s + 1;
+      for (std::int64_t s = first_s; s * kSecond <= epoch->time.ns(); ++s) {
+        if (s * kSecond < st.first_epoch.ns())
+          continue;
+        const GpsTime second = GpsTime::from_ns(s * kSecond);
+        tersus::Oem4Time time;
+        time.time = second;
+        time.clock_status = 0;
+        const std::size_t offset = plan.bytes.size();
+        auto n = tersus::encode_time(time, frame_options, eph_frame);
+        if (!n.ok())
+          return n.error().with_context("replay TIME");
+        plan.bytes.insert(plan.bytes.end(), eph_frame.begin(), eph_frame.begin() + *n);
+        ++plan.frames;
+        ++frame_options.sequence;
+        ++st.time_logs;
+        std::int64_t t_ns =
+            options.start_ns + options.time_log_latency_ns + (second - *origin).ns();
+        if (!plan.bursts.empty())
+          t_ns = std::max(t_ns, plan.bursts.back().t_ns);
+        plan.bursts.push_back({t_ns, offset, plan.bytes.size() - offset});
+        if (plan.first_gps_ms < 0)
+          plan.first_gps_ms = gps_ms(second);
+        plan.last_gps_ms = gps_ms(second);
+      }
+      last_time_log_s = epoch->time.ns() / kSecond;
+    }
+
     const std::size_t burst_offset = plan.bytes.size();
     const auto append = [&](std::span<const std::uint8_t> bytes) {
       plan.bytes.insert(plan.bytes.end(), bytes.begin(), bytes.end());
       ++plan.frames;
       ++frame_options.sequence;
     };
-    if (plan.bursts.empty() && iono.gps_klobuchar) {
+    if (!st.ionutc && iono.gps_klobuchar) {
       auto n = encode_ionutc(iono, epoch->time, eph_frame);
       if (!n.ok())
         return n.error().with_context("replay IONUTC");
@@ -207,7 +242,9 @@ Result<ReplayPlan> plan_rinex_replay(const std::string& obs_path,
     }
     if (plan.bytes.size() == burst_offset)
       continue;
-    const std::int64_t t_ns = options.start_ns + options.latency_ns + (epoch->time - *origin).ns();
+    std::int64_t t_ns = options.start_ns + options.latency_ns + (epoch->time - *origin).ns();
+    if (!plan.bursts.empty())
+      t_ns = std::max(t_ns, plan.bursts.back().t_ns);
     plan.bursts.push_back({t_ns, burst_offset, plan.bytes.size() - burst_offset});
     if (plan.first_gps_ms < 0)
       plan.first_gps_ms = gps_ms(epoch->time);

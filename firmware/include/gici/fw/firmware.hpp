@@ -17,6 +17,7 @@
 // request_stop() is called (SIGINT/SIGTERM in main.cpp).
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <memory>
@@ -30,8 +31,10 @@
 #include "gici/core/wake_signal.hpp"
 #include "gici/drivers/tersus/oem4_decoder.hpp"
 #include "gici/drivers/uart_stream/uart_stream_reader.hpp"
+#include "gici/fw/export_stage.hpp"
 #include "gici/fw/gnss_stream_stage.hpp"
 #include "gici/fw/imu_stage.hpp"
+#include "gici/fw/nav_stage.hpp"
 #include "gici/fw/spp_stage.hpp"
 #include "gici/fw/threads.hpp"
 #include "gici/hal/backend.hpp"
@@ -48,6 +51,8 @@ class ImuReplayTruth;
 }  // namespace gici::replay
 
 namespace gici::fw {
+
+class ImuPacer;  // firmware.cpp
 
 struct ReplaySummary {
   std::string path;
@@ -83,6 +88,29 @@ struct ImuReport {
   bool realtime = false;
 };
 
+// GPS time and GNSS/INS (replay folders with an IMU log).
+struct NavReport {
+  bool present = false;
+  bool lockstep = false;  // inputs merged in board-time order (max-speed replay)
+  std::string lever_arm_source;
+  std::array<double, 3> lever_arm_m{};
+  bool non_holonomic = false;
+  NavStageCounts counts;
+  timing::PpsClockCounters clock;
+  std::string clock_quality;  // at the end
+  std::int64_t clock_locked_since_ns = 0;
+  ins::LcCounters lc;
+  std::string lc_status;  // at the end
+  std::uint64_t pps_ring_overflow = 0;
+  std::uint64_t time_logs = 0;  // TIME logs decoded
+  bool has_last = false;
+  NavEpoch last;
+  // The IMU-rate export.
+  ExportCounters exported;
+  LatencyHistogram latency;
+  std::uint64_t export_ring_overflow = 0;
+};
+
 struct FirmwareReport {
   std::string hal;          // "sim" | "linux"
   std::string speed;        // "max" | "1x" ...
@@ -99,6 +127,7 @@ struct FirmwareReport {
   drivers::tersus::Oem4DecoderStats decoder;
   SppStageCounts spp;
   ImuReport imu;
+  NavReport nav;
   bool receiver_realtime = false;
   bool estimator_realtime = false;
   bool memory_locked = false;
@@ -135,6 +164,8 @@ class Firmware {
   [[nodiscard]] const FirmwareReport& report() const noexcept { return report_; }
   // The per-epoch SPP solutions kept (the first kSolutionHistory epochs).
   [[nodiscard]] const std::vector<EpochSolution>& solutions() const noexcept;
+  // The GNSS/INS solution at each GNSS epoch given to it (empty without an IMU).
+  [[nodiscard]] const std::vector<NavEpoch>& navigation() const noexcept;
 
   static constexpr std::size_t kSolutionHistory = 100'000;
 
@@ -144,6 +175,13 @@ class Firmware {
   Status open_sim_folder(const std::string& dir, sim::SimBackend& backend, sim::SimUart& uart);
   Status open_imu(sim::SimBackend& backend, std::int64_t offset_ns);
   void estimator_loop();
+  void pps_loop();
+  void end_pps_when_inputs_end();
+  void wait_for_catch_up(std::int64_t progress);
+  std::int64_t merge_horizon() const noexcept;
+  std::size_t process_merged(std::int64_t horizon);
+  void on_imu_sample(const ImuSample& sample);
+  Status open_navigation(sim::SimBackend& backend, const std::string& dir, std::int64_t offset_ns);
   Status open_linux();
   Status open_receiver();
   void collect_report(double wall_seconds);
@@ -173,7 +211,28 @@ class Firmware {
   std::atomic<bool> imu_done_{false};
   std::unique_ptr<ImuReader> imu_reader_;
   std::unique_ptr<ImuSampleSink> imu_sink_;
+  std::unique_ptr<ImuPacer> pacer_;
   std::unique_ptr<hal::Uart> paced_uart_;
+  // Navigation (an IMU replay): PPS thread -> PPS ring -> estimator thread.
+  std::unique_ptr<NavStage> nav_;
+  std::unique_ptr<NavLogRouter> router_;
+  std::unique_ptr<hal::PpsSource> pps_raw_;
+  std::unique_ptr<hal::PpsSource> pps_;
+  std::unique_ptr<SpscRing<hal::PpsEdge>> pps_ring_;
+  std::atomic<std::uint64_t> pps_ring_overflow_{0};
+  std::atomic<std::int64_t> pps_progress_ns_{0};
+  std::atomic<bool> pps_done_{false};
+  std::atomic<std::int64_t> rx_progress_ns_{0};
+  std::int64_t rx_holdback_ns_ = 0;
+  WakeSignal caught_up_;  // receiver / PPS progress moved (lockstep)
+  bool lockstep_ = false;
+  // IMU-rate export: estimator thread -> export ring -> export stage.
+  std::unique_ptr<SpscRing<ImuSample>> export_ring_;
+  WakeSignal export_ready_;
+  std::atomic<bool> export_input_done_{false};
+  std::unique_ptr<ExportStage> export_;
+  ThreadSetup pps_thread_;
+  ThreadSetup export_thread_;
   std::int64_t imu_slack_ns_ = 0;  // max-speed replay with an IMU (firmware.cpp)
   ThreadSetup receiver_thread_;
   ThreadSetup estimator_thread_;

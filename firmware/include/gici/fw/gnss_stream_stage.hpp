@@ -45,6 +45,11 @@ class GnssStreamStage final : public drivers::tersus::Oem4Sink {
 
   // Processes every chunk now in the ring; returns how many.
   std::size_t drain();
+  // At most max_chunks of them (the estimator thread's time-ordered merge).
+  std::size_t drain(std::size_t max_chunks);
+  // Board time of the first byte of the chunk being (or last) processed: the
+  // arrival time of a frame handed on from it (-1 before the first chunk).
+  [[nodiscard]] std::int64_t current_chunk_t_ns() const noexcept { return current_chunk_t_ns_; }
 
   // Decoder thread body: drains, sleeps on data_ready while the ring is empty,
   // and returns once `producer_done` is set and the ring is empty, or after
@@ -75,6 +80,7 @@ class GnssStreamStage final : public drivers::tersus::Oem4Sink {
   drivers::tersus::Oem4Framer framer_;
   drivers::tersus::Oem4Sink* decoder_ = nullptr;
   GnssStreamCounts counts_;
+  std::int64_t current_chunk_t_ns_ = -1;
   std::atomic<bool> stop_{false};
   log::RateLimitedLog drop_log_{1'000'000'000};
 };

@@ -96,6 +96,9 @@ class ImuSampleSink {
   ImuSampleSink(ImuRing& ring, WakeSignal& space) : ring_(ring), space_(space) {}
   // Pops every sample now in the ring; returns how many.
   std::size_t drain() noexcept;
+  // The next sample (nullptr: none); take() counts it and pops it.
+  [[nodiscard]] const ImuSample* peek() noexcept { return ring_.front(); }
+  void take() noexcept;
   [[nodiscard]] const ImuSinkCounts& counts() const noexcept { return counts_; }
 
  private:

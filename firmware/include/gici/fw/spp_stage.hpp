@@ -70,6 +70,8 @@ class SppStage final : public drivers::tersus::Oem4LogHandler {
 
   [[nodiscard]] const SppStageCounts& counts() const noexcept { return counts_; }
   [[nodiscard]] const std::vector<EpochSolution>& history() const noexcept { return history_; }
+  // The newest epoch's whole solution (velocity, covariance ...).
+  [[nodiscard]] const gnss::SppSolution& last_solution() const noexcept { return last_solution_; }
 
  private:
   gnss::EphemerisStore store_;
@@ -79,6 +81,7 @@ class SppStage final : public drivers::tersus::Oem4LogHandler {
   std::int64_t budget_ns_;
   std::size_t history_capacity_;
   std::vector<EpochSolution> history_;
+  gnss::SppSolution last_solution_;
   SppStageCounts counts_;
 };
 

@@ -51,6 +51,12 @@ struct RinexReplayOptions {
   std::array<double, kNumSystems> lookahead_s{7200.0, 1800.0, 14400.0, 7200.0,
                                               7200.0, 360.0,  7200.0};
   std::size_t max_epochs = 0;  // 0: all
+  // A TIME log (ONTIME 1, FINESTEERING, clock offset 0 VALID) for every whole
+  // GPS second from the first epoch to the last, sent time_log_latency_ns
+  // after that second (before the epoch's own logs): what the receiver sends
+  // with its PPS, and what the firmware's PPS clock model pairs the edges with.
+  bool time_logs = false;
+  std::int64_t time_log_latency_ns = 10'000'000;
 };
 
 struct RinexReplayStats {
@@ -62,6 +68,7 @@ struct RinexReplayStats {
   std::uint64_t ephemerides_not_encoded = 0;
   std::uint64_t ephemerides_after_end = 0;  // never due before the last epoch
   bool ionutc = false;
+  std::uint64_t time_logs = 0;  // TIME logs sent (RinexReplayOptions::time_logs)
   GpsTime first_epoch;
   GpsTime last_epoch;
 };

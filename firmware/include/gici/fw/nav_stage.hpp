@@ -1,0 +1,179 @@
+// The navigation end of the estimator thread: GPS time from the PPS clock
+// model, and loosely coupled GNSS/INS on the receiver stream's SPP solutions.
+//
+//   PPS edges (PPS thread ring) ---on_pps_edge----+
+//   TIME logs (OEM4 decoder) -----on_receiver_time+--> timing::PpsClock
+//   SPP solutions (SppStage) -----on_spp_solution---> GPS time -> board time
+//                                                      (the clock model) -> LcEstimator::add_gnss
+//   IMU samples (IMU ring) -------on_imu------------> LcEstimator::add_imu
+//                                                      -> LcSnapshot -> LatestValue (export)
+//
+// The estimator works on the board clock (the IMU's stamps); a GNSS epoch,
+// stamped in GPS time by the receiver, is moved to board time with the clock
+// model's current mapping, and only when that mapping is good
+// (max_time_sigma_ns, a fine state: kLocked or kHoldover); otherwise the
+// epoch is counted as without time and left out. The clock snapshot is
+// published for the export (board -> GPS time of each record).
+//
+// Solutions: for every GNSS epoch given to the estimator, once the IMU has
+// passed its time, the antenna position, IMU attitude and status at that
+// time are kept (a history reserved at construction).
+//
+// Everything is sized at create(); the handlers allocate nothing of ours
+// (Ceres allocates inside a solve, as loose_coupling.hpp says).
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "gici/core/imu.hpp"
+#include "gici/core/latest_value.hpp"
+#include "gici/core/result.hpp"
+#include "gici/drivers/tersus/oem4_decoder.hpp"
+#include "gici/estimator/gnss/spp.hpp"
+#include "gici/estimator/ins/loose_coupling.hpp"
+#include "gici/estimator/timing/pps_clock.hpp"
+#include "gici/fw/gnss_stream_stage.hpp"
+#include "gici/fw/spp_stage.hpp"
+#include "gici/hal/pps.hpp"
+
+namespace gici::fw {
+
+struct NavStageConfig {
+  ins::LcConfig lc;
+  timing::PpsClockConfig clock;
+  // A GNSS epoch is given to the estimator only when the clock model maps
+  // its GPS time with a fine state and a sigma at most this (ns).
+  double max_time_sigma_ns = 1000.0;
+  // The SPP's formal position covariance goes to the estimator as it is
+  // (LcConfig::position_sigma_floor_m applies); the solver gives no velocity
+  // covariance, so the velocity gets this standard deviation (0: the
+  // estimator's velocity_sigma_floor_m_s) — as gici-pos --mode lc on an SPP
+  // .pos file, whose velocity sigmas are blank.
+  double spp_velocity_sigma_m_s = 0.0;
+  std::size_t history = 100'000;  // epoch solutions kept
+};
+
+// One GNSS epoch's fused solution.
+struct NavEpoch {
+  GpsTime time;                // the GNSS epoch
+  std::int64_t board_ns = 0;   // its board time (the clock model's mapping)
+  double time_sigma_ns = 0.0;  // of that mapping
+  ins::LcStatus status = ins::LcStatus::kAligning;
+  Eigen::Vector3d antenna_position_ecef_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity_ecef_m_s = Eigen::Vector3d::Zero();  // IMU
+  Eigen::Vector4d q_eb = Eigen::Vector4d(0, 0, 0, 1);           // x y z w, body -> ECEF
+};
+
+struct NavStageCounts {
+  std::uint64_t pps_edges = 0;
+  std::uint64_t time_messages = 0;
+  std::uint64_t gnss_epochs = 0;        // SPP solutions offered
+  std::uint64_t gnss_not_solved = 0;    // the SPP failed: nothing to give
+  std::uint64_t gnss_without_time = 0;  // the clock model could not map it finely enough
+  std::uint64_t gnss_fed = 0;           // given to the estimator
+  std::uint64_t gnss_refused = 0;       // the estimator refused (an error status)
+  std::uint64_t imu_samples = 0;
+  std::uint64_t imu_refused = 0;  // the estimator refused (order, gap, non-finite)
+  std::uint64_t snapshots_published = 0;
+  std::uint64_t epochs_solved = 0;           // epoch solutions produced
+  std::uint64_t history_full = 0;            // not kept (history capacity reached)
+  std::uint64_t pending_full = 0;            // fed epochs whose solution was not tracked
+  std::array<std::uint64_t, 5> by_status{};  // of the epoch solutions, by LcStatus
+  std::int64_t add_gnss_ns_max = 0;          // wall time of the slowest add_gnss (the solve)
+  std::int64_t add_gnss_ns_total = 0;
+};
+
+class NavStage {
+ public:
+  static Result<std::unique_ptr<NavStage>> create(const NavStageConfig& config);
+  ~NavStage();
+  NavStage(const NavStage&) = delete;
+  NavStage& operator=(const NavStage&) = delete;
+
+  void on_pps_edge(const hal::PpsEdge& edge) noexcept;
+  // A receiver TIME log (or another fine-timed log) that arrived at board
+  // time `arrival_ns`; `time_status` is the OEM4 header's.
+  void on_receiver_time(std::int64_t arrival_ns, GpsTime gps, std::uint8_t time_status,
+                        double receiver_clock_offset_s, bool offset_valid) noexcept;
+  void on_spp_solution(const gnss::SppSolution& solution) noexcept;
+  void on_imu(const ImuSample& sample) noexcept;
+  // Board time has reached now_ns (closes PPS pairing windows).
+  void advance(std::int64_t now_ns) noexcept;
+
+  // The export reads these (any thread).
+  [[nodiscard]] const LatestValue<ins::LcSnapshot>& handover() const noexcept { return handover_; }
+  [[nodiscard]] const LatestValue<timing::PpsClockSnapshot>& clock_handover() const noexcept {
+    return clock_handover_;
+  }
+
+  // The estimator thread (or after it ended).
+  [[nodiscard]] const NavStageCounts& counts() const noexcept { return counts_; }
+  [[nodiscard]] const std::vector<NavEpoch>& history() const noexcept { return history_; }
+  [[nodiscard]] const timing::PpsClock& clock() const noexcept { return clock_; }
+  [[nodiscard]] const ins::LcEstimator& estimator() const noexcept { return *lc_; }
+
+ private:
+  explicit NavStage(const NavStageConfig& config);
+  void publish_clock() noexcept;
+  void record_due(std::int64_t imu_t_ns) noexcept;
+
+  struct Pending {
+    GpsTime time;
+    std::int64_t board_ns = 0;
+    double sigma_ns = 0.0;
+  };
+  static constexpr std::size_t kPendingSlots = 64;
+
+  NavStageConfig config_;
+  timing::PpsClock clock_;
+  std::unique_ptr<ins::LcEstimator> lc_;
+  LatestValue<ins::LcSnapshot> handover_;
+  LatestValue<timing::PpsClockSnapshot> clock_handover_;
+  std::array<Pending, kPendingSlots> pending_{};
+  std::size_t pending_head_ = 0;
+  std::size_t pending_count_ = 0;
+  std::int64_t last_imu_ns_ = 0;
+  bool have_imu_ = false;
+  std::vector<NavEpoch> history_;
+  NavStageCounts counts_;
+};
+
+// The OEM4 decoder's handler in the estimator thread: observations, ephemerides
+// and IONUTC go to the SPP stage; each epoch's SPP solution and every TIME log
+// (arrival = the time tag of the chunk it completed in) go on to the
+// navigation stage when there is one.
+class NavLogRouter final : public drivers::tersus::Oem4LogHandler {
+ public:
+  NavLogRouter(SppStage& spp, NavStage* nav, const GnssStreamStage& stream) noexcept
+      : spp_(spp), nav_(nav), stream_(stream) {}
+
+  void on_observations(const ObsEpoch& epoch, const drivers::tersus::Oem4Frame& frame) override;
+  void on_kepler_ephemeris(const KeplerEphemeris& eph,
+                           const drivers::tersus::Oem4Frame& frame) override {
+    spp_.on_kepler_ephemeris(eph, frame);
+  }
+  void on_glonass_ephemeris(const GlonassEphemeris& eph,
+                            const drivers::tersus::Oem4Frame& frame) override {
+    spp_.on_glonass_ephemeris(eph, frame);
+  }
+  void on_iono_utc(const IonoUtcParams& params, const drivers::tersus::Oem4Frame& frame) override {
+    spp_.on_iono_utc(params, frame);
+  }
+  void on_time(const drivers::tersus::Oem4Time& time,
+               const drivers::tersus::Oem4Frame& frame) override;
+
+  [[nodiscard]] std::uint64_t time_logs() const noexcept { return time_logs_; }
+
+ private:
+  SppStage& spp_;
+  NavStage* nav_;
+  const GnssStreamStage& stream_;
+  std::uint64_t time_logs_ = 0;
+};
+
+}  // namespace gici::fw
