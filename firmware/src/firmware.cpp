@@ -43,6 +43,8 @@ constexpr int kReceiverFifoIdleCharTimes = 4;
 constexpr std::int64_t kImuReadTimeoutNs = 200'000'000;
 // The PPS thread's wait (board time): a stop request is seen at least this often.
 constexpr std::int64_t kPpsWaitTimeoutNs = 200'000'000;
+// A lockstep replay's wall-time bound per GNSS/INS solve: in effect none.
+constexpr double kLockstepSolveTimeS = 3600.0;
 // PPS edges between the PPS thread and the estimator thread.
 constexpr std::size_t kPpsRingEdges = 64;
 // SPP: a solve longer than this (wall time) is counted as over budget.
@@ -419,6 +421,11 @@ Status Firmware::open_navigation(sim::SimBackend& backend, const std::string& di
   } else {
     report_.nav.lever_arm_source = "none (antenna at the IMU)";
   }
+  // Lockstep: each solve bounded by its iterations only (the wall-time bound
+  // would make the result depend on the machine's load); in real time the
+  // estimator's wall-time budget applies as well.
+  if (lockstep_)
+    nav.lc.max_solver_time_s = kLockstepSolveTimeS;
   for (int k = 0; k < 3; ++k)
     report_.nav.lever_arm_m[static_cast<std::size_t>(k)] = nav.lc.lever_arm_body_m[k];
   report_.nav.non_holonomic = nav.lc.non_holonomic;

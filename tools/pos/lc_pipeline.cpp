@@ -372,7 +372,11 @@ Result<LcSummary> run_lc(const LcOptions& options) {
   summary.read_s = seconds_since(start);
 
   // --- Run -----------------------------------------------------------------------------------
-  auto created = ins::LcEstimator::create(options.lc);
+  // Post-processing: each solve is bounded by its iterations only, not by
+  // wall time, so the result does not depend on the machine's load.
+  ins::LcConfig lc_config = options.lc;
+  lc_config.max_solver_time_s = kPostProcessingSolveTimeS;
+  auto created = ins::LcEstimator::create(lc_config);
   if (!created)
     return created.error();
   ins::LcEstimator& lc = **created;

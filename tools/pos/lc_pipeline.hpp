@@ -49,6 +49,10 @@ namespace gici::pos {
 // output; --tum adds the INS attitude of every joined epoch.
 enum class Coupling : std::uint8_t { kLoose, kSppTight, kRtkTight };
 
+// The estimators' wall-time bound per solve in post-processing: in effect none
+// (their iteration bounds remain), so a run repeats exactly on any load.
+inline constexpr double kPostProcessingSolveTimeS = 3600.0;
+
 struct LcOptions {
   Coupling coupling = Coupling::kLoose;
   // spp-tc: the SPP pipeline's options (inputs: observation + navigation
