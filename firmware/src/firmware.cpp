@@ -462,6 +462,8 @@ Status Firmware::open_navigation(sim::SimBackend& backend, const std::string& di
   if (!stage_export.ok())
     return stage_export.error().with_context("export");
   export_ = std::move(*stage_export);
+  if (!lockstep_)
+    imu_reader_->set_export(export_ring_.get(), &export_ready_);
   report_.nav.present = true;
   report_.nav.lockstep = lockstep_;
   return Status::success();
@@ -576,13 +578,10 @@ void Firmware::on_imu_sample(const ImuSample& sample) {
                      gps.quality == timing::ClockQuality::kHoldover ||
                      gps.quality == timing::ClockQuality::kConverging;
   export_->set_gps_minus_board_ns(timed ? gps.gps.ns() - sample.t.ns() : ExportStage::kNoGpsTime);
-  if (!export_ring_->try_push(sample))
-    return;  // counted by the ring (overflow)
-  if (lockstep_) {
-    export_->drain();  // in order, on this thread: the output repeats exactly
-  } else {
-    export_ready_.notify();
-  }
+  // Lockstep: the export runs here, in order, so its output repeats exactly.
+  // Real time: the IMU thread feeds the export thread itself (set_export).
+  if (lockstep_ && export_ring_->try_push(sample))
+    export_->drain();
 }
 
 // Merges the rings (see merge_horizon), sleeping on data_ready while nothing

@@ -67,6 +67,10 @@ Status ImuReader::step(std::int64_t timeout_ns) {
     } else {
       dropped_.fetch_add(1, std::memory_order_relaxed);
     }
+    // The export's copy: never waited for (a full export ring counts the
+    // sample in its overflow counter).
+    if (export_ring_ != nullptr && export_ring_->try_push(s))
+      export_ready_->notify();
   }
   if (pushed_any)
     data_ready_.notify();

@@ -4,9 +4,9 @@
 //                     reads both FIFOs) --try_push(ImuSample)--> ImuRing (SPSC)
 //   estimator thread: ImuSampleSink::drain() pops and counts.
 //
-// One ring, IMU -> estimator; the estimator thread is where the samples fan
-// out later (the export stage takes its copy there), so the IMU thread does
-// one push per sample and never waits on two consumers.
+// One ring IMU -> estimator; in real time a second one IMU -> export
+// (set_export), which the IMU thread never waits for. A lockstep replay
+// hands the export its samples from the estimator thread instead.
 //
 // Full ring: real time drops the newest sample and counts it (the FIFO does
 // not wait); an as-fast-as-possible replay waits for space (lossless,
@@ -58,6 +58,13 @@ class ImuReader {
   Status run(std::int64_t timeout_ns);
   void stop() noexcept;
   [[nodiscard]] bool past_end() const noexcept { return past_end_.load(); }
+  // Before the run: every sample pushed goes into `ring` too (the IMU-rate
+  // export, fed straight from this thread so that a solve on the estimator
+  // thread does not delay it), and `ready` is notified.
+  void set_export(ImuRing* ring, WakeSignal* ready) noexcept {
+    export_ring_ = ring;
+    export_ready_ = ready;
+  }
 
   // Any thread (relaxed counters).
   [[nodiscard]] ImuReaderStats stats() const noexcept;
@@ -72,6 +79,8 @@ class ImuReader {
   ImuFullRingPolicy policy_;
   std::int64_t begin_ns_;
   std::int64_t end_ns_;
+  ImuRing* export_ring_ = nullptr;
+  WakeSignal* export_ready_ = nullptr;
   std::array<ImuSample, bmi088::Bmi088::kMaxSamplesPerRead> batch_{};
   std::atomic<bool> stop_{false};
   std::atomic<bool> past_end_{false};
