@@ -15,7 +15,8 @@ int main(int argc, char** argv) {
   CLI::App app{
       "gici-sim: simulates a car drive with an IMU and a GNSS rover and base receiving the real "
       "satellites of a navigation file; writes rover.obs, base.obs, nav.rnx (RINEX 3.04), "
-      "imu.csv, truth.pos, truth.csv and scenario.yaml into the output folder. The same "
+      "imu.csv, truth.pos, truth.csv, scenario.yaml and the precise products of the simulated "
+      "orbits and clocks (sim.sp3, sim.clk) into the output folder. The same "
       "scenario and seed give identical files."};
   std::string config_path;
   std::string out_dir = "sim-out";

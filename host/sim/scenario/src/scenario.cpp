@@ -11,6 +11,7 @@
 #include "gici/estimator/gnss/ephemeris_store.hpp"
 #include "gici/rinex/nav_reader.hpp"
 #include "gici/rinex/writer.hpp"
+#include "gici/scenario/products.hpp"
 #include "gici/solution/pos_file.hpp"
 
 namespace gici::scenario {
@@ -294,6 +295,10 @@ Result<ScenarioSummary> run_scenario(const ScenarioConfig& config, const std::st
                     used.kepler.end());
   summary.ephemerides = used.kepler.size();
   GICI_RETURN_IF_ERROR(rinex::write_nav_file(path("nav.rnx"), used));
+  // Precise products of the same orbits and clocks, for PPP.
+  GICI_RETURN_IF_ERROR(write_precise_products(store, sats, t0,
+                                              t0 + Duration::from_seconds(tr.duration_s()),
+                                              path("sim.sp3"), path("sim.clk")));
 
   {
     auto f = open_out(path("scenario.yaml"));

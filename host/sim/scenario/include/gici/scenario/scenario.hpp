@@ -6,6 +6,8 @@
 //   nav.rnx              RINEX 3.04 navigation: the ephemerides used, with the
 //                        source file's ionosphere and time parameters
 //   imu.csv              gici IMU CSV (docs/formats.md; imu_log::read_gici_imu_csv)
+//   sim.sp3, sim.clk     the orbits and clocks of the simulated satellites as SP3-c
+//                        (5 min) and RINEX clock (30 s) for PPP (products.hpp)
 //   truth.pos            rover antenna, RTKLIB .pos with velocities, IMU rate
 //   truth.csv            IMU (body origin) ECEF position and velocity, roll/pitch/yaw
 //                        against local NED, latitude/longitude/height, NED velocity;

@@ -1,0 +1,159 @@
+# gici-sim scenario for the PPP tight-coupling benchmark (tools/bench/ppp-tc-urban): a
+# thirty-minute city drive -- the ten-minute drive of city-10min.yaml three times over, long
+# enough for float PPP to converge before the outages. Keys not given here keep gici-sim's
+# defaults (gici-sim -c city-30min.yaml --print-config).
+trajectory:
+  segments:
+    - {kind: stop, duration_s: 20}
+    - {kind: accelerate, speed_m_s: 10}
+    - {kind: cruise, distance_m: 150}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: 90, radius_m: 12}
+    - {kind: accelerate, speed_m_s: 12}
+    - {kind: cruise, distance_m: 300}
+    - {kind: accelerate, speed_m_s: 6}
+    - {kind: turn, angle_deg: -90, radius_m: 15}
+    - {kind: cruise, distance_m: 100}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 15}
+    - {kind: accelerate, speed_m_s: 7}
+    - {kind: turn, angle_deg: 180, radius_m: 20}
+    - {kind: accelerate, speed_m_s: 11}
+    - {kind: cruise, distance_m: 250}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: -90, radius_m: 10}
+    - {kind: accelerate, speed_m_s: 10}
+    - {kind: cruise, distance_m: 200}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: 90, radius_m: 12}
+    - {kind: accelerate, speed_m_s: 12}
+    - {kind: cruise, distance_m: 400}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 10}
+    - {kind: accelerate, speed_m_s: 8}
+    - {kind: turn, angle_deg: 90, radius_m: 15}
+    - {kind: cruise, distance_m: 300}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: -180, radius_m: 18}
+    - {kind: accelerate, speed_m_s: 12}
+    - {kind: cruise, distance_m: 450}
+    - {kind: accelerate, speed_m_s: 6}
+    - {kind: turn, angle_deg: 90, radius_m: 12}
+    - {kind: cruise, distance_m: 150}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 15}
+    - {kind: accelerate, speed_m_s: 10}
+    - {kind: cruise, distance_m: 300}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: -90, radius_m: 12}
+    - {kind: accelerate, speed_m_s: 11}
+    - {kind: cruise, distance_m: 350}
+    - {kind: accelerate, speed_m_s: 6}
+    - {kind: turn, angle_deg: 90, radius_m: 15}
+    - {kind: cruise, distance_m: 200}
+    - {kind: turn, angle_deg: -90, radius_m: 12}
+    - {kind: cruise, distance_m: 180}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 20}
+    - {kind: stop, duration_s: 20}
+    - {kind: accelerate, speed_m_s: 10}
+    - {kind: cruise, distance_m: 150}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: 90, radius_m: 12}
+    - {kind: accelerate, speed_m_s: 12}
+    - {kind: cruise, distance_m: 300}
+    - {kind: accelerate, speed_m_s: 6}
+    - {kind: turn, angle_deg: -90, radius_m: 15}
+    - {kind: cruise, distance_m: 100}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 15}
+    - {kind: accelerate, speed_m_s: 7}
+    - {kind: turn, angle_deg: 180, radius_m: 20}
+    - {kind: accelerate, speed_m_s: 11}
+    - {kind: cruise, distance_m: 250}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: -90, radius_m: 10}
+    - {kind: accelerate, speed_m_s: 10}
+    - {kind: cruise, distance_m: 200}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: 90, radius_m: 12}
+    - {kind: accelerate, speed_m_s: 12}
+    - {kind: cruise, distance_m: 400}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 10}
+    - {kind: accelerate, speed_m_s: 8}
+    - {kind: turn, angle_deg: 90, radius_m: 15}
+    - {kind: cruise, distance_m: 300}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: -180, radius_m: 18}
+    - {kind: accelerate, speed_m_s: 12}
+    - {kind: cruise, distance_m: 450}
+    - {kind: accelerate, speed_m_s: 6}
+    - {kind: turn, angle_deg: 90, radius_m: 12}
+    - {kind: cruise, distance_m: 150}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 15}
+    - {kind: accelerate, speed_m_s: 10}
+    - {kind: cruise, distance_m: 300}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: -90, radius_m: 12}
+    - {kind: accelerate, speed_m_s: 11}
+    - {kind: cruise, distance_m: 350}
+    - {kind: accelerate, speed_m_s: 6}
+    - {kind: turn, angle_deg: 90, radius_m: 15}
+    - {kind: cruise, distance_m: 200}
+    - {kind: turn, angle_deg: -90, radius_m: 12}
+    - {kind: cruise, distance_m: 180}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 20}
+    - {kind: stop, duration_s: 20}
+    - {kind: accelerate, speed_m_s: 10}
+    - {kind: cruise, distance_m: 150}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: 90, radius_m: 12}
+    - {kind: accelerate, speed_m_s: 12}
+    - {kind: cruise, distance_m: 300}
+    - {kind: accelerate, speed_m_s: 6}
+    - {kind: turn, angle_deg: -90, radius_m: 15}
+    - {kind: cruise, distance_m: 100}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 15}
+    - {kind: accelerate, speed_m_s: 7}
+    - {kind: turn, angle_deg: 180, radius_m: 20}
+    - {kind: accelerate, speed_m_s: 11}
+    - {kind: cruise, distance_m: 250}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: -90, radius_m: 10}
+    - {kind: accelerate, speed_m_s: 10}
+    - {kind: cruise, distance_m: 200}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: 90, radius_m: 12}
+    - {kind: accelerate, speed_m_s: 12}
+    - {kind: cruise, distance_m: 400}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 10}
+    - {kind: accelerate, speed_m_s: 8}
+    - {kind: turn, angle_deg: 90, radius_m: 15}
+    - {kind: cruise, distance_m: 300}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: -180, radius_m: 18}
+    - {kind: accelerate, speed_m_s: 12}
+    - {kind: cruise, distance_m: 450}
+    - {kind: accelerate, speed_m_s: 6}
+    - {kind: turn, angle_deg: 90, radius_m: 12}
+    - {kind: cruise, distance_m: 150}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 15}
+    - {kind: accelerate, speed_m_s: 10}
+    - {kind: cruise, distance_m: 300}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: -90, radius_m: 12}
+    - {kind: accelerate, speed_m_s: 11}
+    - {kind: cruise, distance_m: 350}
+    - {kind: accelerate, speed_m_s: 6}
+    - {kind: turn, angle_deg: 90, radius_m: 15}
+    - {kind: cruise, distance_m: 200}
+    - {kind: turn, angle_deg: -90, radius_m: 12}
+    - {kind: cruise, distance_m: 180}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 20}
