@@ -28,7 +28,8 @@ gici_room_tests(host DEPS gici_sim gici_scenario gici_alloc_counter)
 gici_room_tests(drivers DEPS gici_drivers gici_sim gici_hal_linux gici_alloc_counter)
 gici_room_tests(estimator DEPS gici_estimator gici_sim gici_alloc_counter gici_geographiclib)
 gici_room_tests(firmware DEPS gici_firmware gici_sim gici_replay gici_alloc_counter)
-gici_room_tests(tools DEPS gici_eval gici_drivers_solution gici_tool_convert gici_drivers_rinex)
+gici_room_tests(tools DEPS gici_eval gici_drivers_solution gici_tool_convert gici_drivers_rinex
+                            gici_tool_pos gici_scenario)
 if(TARGET gici_tools_tests)
   # The command-line tests run the real binary.
   add_dependencies(gici_tools_tests gici-eval gici-convert)

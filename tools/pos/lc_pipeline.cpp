@@ -126,6 +126,90 @@ Result<LcSummary> run_rtk_tc(const LcOptions& options, std::vector<ImuSample>& i
   return summary;
 }
 
+// --mode ppp-tc: the PPP pipeline with the INS as its motion model.
+Result<LcSummary> run_ppp_tc(const LcOptions& options, std::vector<ImuSample>& imu,
+                             bool counter_stamped, Clock::time_point start, LcSummary& summary) {
+  if (!options.imu_time_offset_s && counter_stamped)
+    return make_error(Errc::kInvalidArgument,
+                      "{}: --mode ppp-tc needs --imu-time-offset for a counter-stamped IMU log",
+                      options.imu);
+  summary.time_offset_s = options.imu_time_offset_s.value_or(0.0);
+  const auto shift = Duration::from_seconds(summary.time_offset_s);
+  for (ImuSample& s : imu)
+    s.t += shift;
+  summary.read_s = seconds_since(start);
+
+  ins::PppInsConfig ic;
+  ic.preintegration.noise = options.lc.preintegration.noise;
+  ic.lever_arm_body_m = options.lc.lever_arm_body_m;
+  ic.alignment = options.lc.alignment;
+  ic.static_alignment_s = options.lc.static_alignment_s;
+  ic.heading_min_speed_m_s = options.lc.heading_min_speed_m_s;
+  auto created = ins::PppInsMotion::create(ic);
+  if (!created)
+    return created.error();
+  ins::PppInsMotion& motion = **created;
+
+  PosOptions ppp = options.spp;
+  ppp.mode = Mode::kPpp;
+  ppp.output = options.output;
+  ppp.ppp_motion = &motion;
+  std::size_t next_imu = 0;
+  ppp.before_ppp_epoch = [&](GpsTime t, const gnss::SppSolution& spp) -> Status {
+    // Up to and including the first sample past t (the interval covers t).
+    for (; next_imu < imu.size(); ++next_imu) {
+      (void)motion.add_imu(imu[next_imu]);  // refusals are counted by the model
+      if (imu[next_imu].t > board(t)) {
+        ++next_imu;
+        break;
+      }
+    }
+    if (spp.ok())
+      motion.set_gnss(t, spp.position_ecef_m, spp.velocity_ecef_m_s, spp.has_velocity);
+    ins::RtkInsState s;
+    if (motion.newest(&s)) {
+      const Eigen::Matrix3d r_nb =
+          rotation_ecef_to_enu(ecef_to_geodetic(s.state.p_m)) * s.state.r_eb;
+      const Eigen::Quaterniond q(r_nb);
+      summary.attitude.emplace_back(GpsTime::from_ns(s.t.ns()),
+                                    Eigen::Vector4d(q.w(), q.x(), q.y(), q.z()));
+    }
+    return Status::success();
+  };
+  const auto solve_start = Clock::now();
+  auto ran = pos::run(ppp);
+  if (!ran)
+    return ran.error();
+  summary.solve_s = seconds_since(solve_start);
+  summary.rtk = *ran;
+  summary.ppp_ins = motion.counters();
+  summary.imu_samples = imu.size();
+  summary.gnss_epochs = ran->epochs;
+  summary.solutions = ran->solutions;
+  if (!options.tum.empty()) {
+    auto sol = solution::read_pos_file(options.output);
+    if (!sol)
+      return sol.error();
+    std::map<std::int64_t, Eigen::Vector4d> att;
+    for (const auto& [t, q] : summary.attitude)
+      att[t.ns()] = q;
+    std::vector<NavSolution> with_attitude;
+    for (NavSolution s : sol->solutions) {
+      const auto it = att.find(s.time.ns());
+      if (it == att.end())
+        continue;
+      s.attitude_quat_wxyz = it->second;
+      with_attitude.push_back(s);
+    }
+    solution::TumWriteOptions tum;
+    Status st = solution::write_tum_file(options.tum, with_attitude, tum);
+    if (!st.ok())
+      return st.error();
+  }
+  summary.total_s = seconds_since(start);
+  return summary;
+}
+
 }  // namespace
 
 Result<std::vector<std::pair<double, double>>> parse_outages(const std::string& text) {
@@ -232,8 +316,8 @@ Result<LcSummary> run_lc(const LcOptions& options) {
   std::vector<NavSolution> gnss;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> raw_index;  // [begin, count) per epoch
   std::vector<ins::RawSatellite> raw_pool;
-  if (options.coupling == Coupling::kRtkTight) {
-    // The RTK pipeline reads the GNSS files itself (run_rtk_tc).
+  if (options.coupling == Coupling::kRtkTight || options.coupling == Coupling::kPppTight) {
+    // The RTK / PPP pipeline reads the GNSS files itself (run_rtk_tc, run_ppp_tc).
   } else if (!tight) {
     auto gnss_file = solution::read_pos_file(options.gnss);
     if (!gnss_file)
@@ -328,6 +412,8 @@ Result<LcSummary> run_lc(const LcOptions& options) {
   summary.imu_samples = imu.size();
   if (options.coupling == Coupling::kRtkTight)
     return run_rtk_tc(options, imu, !gps_stamped, start, summary);
+  if (options.coupling == Coupling::kPppTight)
+    return run_ppp_tc(options, imu, !gps_stamped, start, summary);
   summary.gnss_epochs = gnss.size();
 
   // --- IMU time offset --------------------------------------------------------------------
@@ -555,7 +641,15 @@ std::string format_lc_summary(const LcSummary& s, const LcOptions& options) {
       "outliers, {} IMU-only states; alignment after {} retries\n",
       s.solutions, s.dead_reckoning, s.counters.gnss_used, s.counters.position_outliers,
       s.counters.velocity_outliers, s.counters.imu_only_states, s.counters.alignment_retries);
-  if (options.coupling == Coupling::kRtkTight) {
+  if (options.coupling == Coupling::kPppTight) {
+    out += fmt::format(
+        "PPP-TC: {} epochs, {} solutions; {} epochs predicted by the INS, {} starts, {} losses "
+        "(prediction screened out), {} epochs the IMU had not reached; INS {} samples, {} "
+        "re-starts, alignment after {} retries; outliers code {} phase {}\n",
+        s.rtk.epochs, s.rtk.solutions, s.rtk.ppp.motion_predicted, s.ppp_ins.starts,
+        s.rtk.ppp.motion_losses, s.ppp_ins.imu_behind, s.ppp_ins.imu_samples, s.ppp_ins.restarts,
+        s.ppp_ins.alignment_retries, s.rtk.ppp.code_outliers, s.rtk.ppp.phase_outliers);
+  } else if (options.coupling == Coupling::kRtkTight) {
     out += fmt::format(
         "RTK-TC: {} epochs, {} solutions ({} fixed, {} float); {} states joined by the INS, {} "
         "epochs with too few DDs carried; INS {} samples, {} re-starts, alignment after {} "

@@ -36,6 +36,7 @@
 
 #include "gici/core/result.hpp"
 #include "gici/estimator/ins/loose_coupling.hpp"
+#include "gici/estimator/ins/ppp_ins.hpp"
 #include "gici/estimator/ins/rtk_ins.hpp"
 #include "gici/estimator/ins/time_offset.hpp"
 #include "gici/solution/pos_file.hpp"
@@ -47,7 +48,11 @@ namespace gici::pos {
 // files in options.spp.inputs; options.spp.rtk its settings) with the INS as
 // the RTK solver's motion model (estimator/ins rtk_ins.hpp): its .pos is the
 // output; --tum adds the INS attitude of every joined epoch.
-enum class Coupling : std::uint8_t { kLoose, kSppTight, kRtkTight };
+// kPppTight: --mode ppp-tc. The PPP pipeline (rover and navigation files,
+// options.spp.sp3 / clock; options.spp.ppp its settings) with the INS as the
+// PPP filter's motion model (estimator/ins ppp_ins.hpp): its .pos (the
+// antenna) is the output; --tum adds the INS attitude of every epoch.
+enum class Coupling : std::uint8_t { kLoose, kSppTight, kRtkTight, kPppTight };
 
 // The estimators' wall-time bound per solve in post-processing: in effect none
 // (their iteration bounds remain), so a run repeats exactly on any load.
@@ -106,6 +111,7 @@ struct LcSummary {
   // every joined epoch (GPST, body -> local ENU as w, x, y, z).
   RunSummary rtk;
   ins::RtkInsCounters rtk_ins;
+  ins::PppInsCounters ppp_ins;  // ppp-tc (the PPP run is in `rtk`)
   std::vector<std::pair<GpsTime, Eigen::Vector4d>> attitude;
   graph::GraphCounters graph;
   double read_s = 0.0, solve_s = 0.0, total_s = 0.0;

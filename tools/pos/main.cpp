@@ -168,24 +168,32 @@ gici::Result<Eigen::Vector3d> parse_triplet(const std::string& text, const char*
 }
 
 int run_lc_mode(const LcArgs& lc, const gici::pos::PosArgs& args,
-                const std::vector<std::string>& inputs) {
+                const std::vector<std::string>& inputs, const std::vector<std::string>& sp3,
+                const std::vector<std::string>& clk, const std::vector<std::string>& antex) {
   gici::pos::LcOptions o;
-  const bool tight = args.mode == "spp-tc" || args.mode == "rtk-tc";
+  const bool tight = args.mode == "spp-tc" || args.mode == "rtk-tc" || args.mode == "ppp-tc";
   if (tight) {
     if (lc.imu.empty())
       return usage_error("--mode spp-tc needs --imu FILE");
     gici::pos::PosArgs spp_args = args;
-    spp_args.mode = args.mode == "rtk-tc" ? "rtk" : "spp";
+    spp_args.mode = args.mode == "rtk-tc" ? "rtk" : args.mode == "ppp-tc" ? "ppp" : "spp";
     auto spp = gici::pos::to_options(spp_args);
     if (!spp.ok())
       return usage_error(spp.error().message());
     o.spp = *spp;
     if (!inputs.empty())
       o.spp.inputs = inputs;
+    if (!sp3.empty())
+      o.spp.sp3 = sp3;
+    if (!clk.empty())
+      o.spp.clock = clk;
+    if (!antex.empty())
+      o.spp.antex = antex;
     if (o.spp.inputs.empty())
       return usage_error("--mode " + args.mode + " needs the observation and navigation files");
-    o.coupling =
-        args.mode == "rtk-tc" ? gici::pos::Coupling::kRtkTight : gici::pos::Coupling::kSppTight;
+    o.coupling = args.mode == "rtk-tc"   ? gici::pos::Coupling::kRtkTight
+                 : args.mode == "ppp-tc" ? gici::pos::Coupling::kPppTight
+                                         : gici::pos::Coupling::kSppTight;
     o.lc.tight_coupling = true;
   } else if (lc.imu.empty() || lc.gnss.empty()) {
     return usage_error("--mode lc needs --imu FILE and --gnss-solution FILE");
@@ -294,17 +302,20 @@ int main(int argc, char** argv) {
   app.add_option("-c,--config", config_ignored,
                  "YAML file of settings: one key per long option (docs/configuration.md); "
                  "unknown keys are errors");
-  app.add_option("--mode", args.mode,
-                 "Estimator: spp (single point positioning), rtd (code differential against a "
-                 "base: the second observation file), rtk (carrier-phase differential with "
-                 "ambiguity resolution against the base) or lc (GNSS/INS loose coupling of an "
-                 "IMU log with a GNSS solution file; options below) or spp-tc (GNSS/INS tight "
-                 "coupling of the IMU log with the pseudoranges and Dopplers of the observation "
-                 "files; the options of lc apply) or rtk-tc (the rtk pipeline with the IMU as the "
-                 "RTK solver's motion model: DD code and phase on the INS states) or ppp (precise "
-                 "point positioning, float, undifferenced and uncombined L1/L2 (Galileo E1/E5a) "
-                 "code and phase: needs --sp3, --clk and --antex; GPS and Galileo of --systems)")
-      ->check(CLI::IsMember({"spp", "rtd", "rtk", "lc", "spp-tc", "rtk-tc", "ppp"}))
+  app.add_option(
+         "--mode", args.mode,
+         "Estimator: spp (single point positioning), rtd (code differential against a "
+         "base: the second observation file), rtk (carrier-phase differential with "
+         "ambiguity resolution against the base) or lc (GNSS/INS loose coupling of an "
+         "IMU log with a GNSS solution file; options below) or spp-tc (GNSS/INS tight "
+         "coupling of the IMU log with the pseudoranges and Dopplers of the observation "
+         "files; the options of lc apply) or rtk-tc (the rtk pipeline with the IMU as the "
+         "RTK solver's motion model: DD code and phase on the INS states) or ppp (precise "
+         "point positioning, float, undifferenced and uncombined L1/L2 (Galileo E1/E5a) "
+         "code and phase: needs --sp3, --clk and --antex; GPS and Galileo of --systems) or ppp-tc "
+         "(the ppp pipeline with the IMU as the PPP filter's motion model: the PPP "
+         "code and phase on the INS states; the options of lc apply)")
+      ->check(CLI::IsMember({"spp", "rtd", "rtk", "lc", "spp-tc", "rtk-tc", "ppp", "ppp-tc"}))
       ->capture_default_str();
   app.add_flag("--static", args.static_rover,
                "rtk, ppp: the rover does not move (static positioning); default kinematic");
@@ -365,6 +376,10 @@ int main(int argc, char** argv) {
                  "(repeatable); ppp: also the satellites' PCV and, without --rcv-antex, the "
                  "receiver antenna (PCO and PCV, by the header's ANT # / TYPE)")
       ->allow_extra_args(false);
+  app.add_flag("--no-solid-tide", args.no_solid_tide,
+               "ppp, ppp-tc: no solid earth tide correction (for data without it: gici-sim)");
+  app.add_flag("--no-windup", args.no_windup,
+               "ppp, ppp-tc: no phase wind-up correction (for data without it: gici-sim)");
   app.add_option("--missing-sat-antenna", args.missing_sat_antenna,
                  "With --sp3, a satellite without an ANTEX entry: reject (not used) or com "
                  "(used at its centre of mass)")
@@ -391,8 +406,8 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
 
-  if (args.mode == "lc" || args.mode == "spp-tc" || args.mode == "rtk-tc")
-    return run_lc_mode(lc, args, inputs);
+  if (args.mode == "lc" || args.mode == "spp-tc" || args.mode == "rtk-tc" || args.mode == "ppp-tc")
+    return run_lc_mode(lc, args, inputs, sp3, clk, antex);
 
   auto options = gici::pos::to_options(args);
   if (!options.ok())

@@ -44,6 +44,8 @@ void describe(config::Visitor& v, PosArgs& a) {
   v.field("clk", a.clk);
   v.field("antex", a.antex);
   v.field("missing-sat-antenna", a.missing_sat_antenna);
+  v.field("no-solid-tide", a.no_solid_tide);
+  v.field("no-windup", a.no_windup);
   v.field("output", a.output);
   v.field("output-format", a.output_format);
   v.field("quiet", a.quiet);
@@ -156,6 +158,8 @@ Result<PosOptions> to_options(const PosArgs& a) {
   o.ppp.use_galileo = o.spp.systems[static_cast<std::size_t>(GnssSystem::kGalileo)];
   o.ppp.elevation_mask_rad = o.spp.elevation_mask_rad;
   o.ppp.kinematic = !a.static_rover;
+  o.ppp.solid_tide = !a.no_solid_tide;
+  o.ppp.windup = !a.no_windup;
   for (const std::string& item : split_list(a.exclude)) {
     auto sat = parse_sat_id(item);
     if (!sat.ok())

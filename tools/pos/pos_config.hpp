@@ -19,6 +19,8 @@
 //   clk: c.CLK.gz             # --clk
 //   antex: igs14.atx          # --antex
 //   missing-sat-antenna: reject  # --missing-sat-antenna reject | com
+//   no-solid-tide: false      # --no-solid-tide (ppp, ppp-tc: data without the tides)
+//   no-windup: false          # --no-windup (ppp, ppp-tc: data without the phase wind-up)
 //   output: out.pos           # -o / --output
 //   output-format: pos        # --output-format pos | nmea | tum
 //   quiet: false              # -q / --quiet
@@ -56,6 +58,8 @@ struct PosArgs {
   std::string clk;
   std::string antex;
   std::string missing_sat_antenna = "reject";
+  bool no_solid_tide = false;
+  bool no_windup = false;
   std::string output;
   std::string output_format = "pos";
   bool quiet = false;

@@ -521,6 +521,7 @@ Result<RunSummary> run(const PosOptions& options) {
     if (!created.ok())
       return created.error();
     ppp = std::move(*created);
+    ppp->set_motion(options.ppp_motion);
   }
   gnss::CodeSmootherConfig smoothing;
   smoothing.window_s = std::max(options.smoothing_s, 1.0);
@@ -632,6 +633,8 @@ Result<RunSummary> run(const PosOptions& options) {
       sol = solver.solve(*epoch, states, iono);
       if (!summary.first_epoch)
         summary.first_epoch = epoch->time;
+      if (options.before_ppp_epoch)
+        GICI_RETURN_IF_ERROR(options.before_ppp_epoch(epoch->time, sol));
       auto r = ppp->update(*epoch, sol.ok() ? sol.position_ecef_m : Eigen::Vector3d::Zero());
       if (!r.ok())
         return make_error(r.error().code(), "{}: epoch {:.1f}: {}", summary.rover,

@@ -75,6 +75,12 @@ struct PosOptions {
   // rover epoch's update (to feed the model the IMU up to that time) and one
   // after it with its solution (solved or not).
   gnss::RtkMotion* rtk_motion = nullptr;
+  // ppp: a motion model for the PPP filter (tight coupling with an INS,
+  // estimator/ins ppp_ins.hpp; null: kinematic white noise) and a call
+  // before each epoch's update with the epoch's SPP solution (to feed the
+  // model the IMU up to that time).
+  gnss::PppMotion* ppp_motion = nullptr;
+  std::function<Status(GpsTime t, const gnss::SppSolution& spp)> before_ppp_epoch;
   std::function<Status(GpsTime t)> before_rtk_epoch;
   std::function<void(const gnss::RtkSolution& solution)> after_rtk_epoch;
 };

@@ -17,6 +17,9 @@ namespace {
 constexpr int kPos = 0;
 constexpr int kClock = 3;  // + system index (0 GPS, 1 Galileo)
 constexpr int kZwd = 3 + kPppNumClocks;
+// The motion model's error states (theta, v, bg, ba) after the GNSS states.
+constexpr int kIns = kPppMaxStates;
+constexpr int kTotalStates = kPppMaxStates + kPppMotionStates;
 
 int sat_slot(SatId sat) noexcept {
   if (sat.system == GnssSystem::kGps && sat.prn >= 1 && sat.prn <= 32)
@@ -60,10 +63,11 @@ const SignalObs* pick(const SatObs& obs, const SignalCode (&prefs)[2],
   return nullptr;
 }
 
-// One scalar measurement: sparse row (at most 7 entries).
+// One scalar measurement: sparse row (at most 10 entries: position,
+// attitude, clock, ZWD, ionosphere, ambiguity).
 struct Measurement {
-  std::array<int, 7> index{};
-  std::array<double, 7> value{};
+  std::array<int, 10> index{};
+  std::array<double, 10> value{};
   int n = 0;
   double residual_m = 0.0;  // observed - modelled at the prediction
   double variance_m2 = 0.0;
@@ -108,8 +112,8 @@ struct PppSolver::Impl {
   const PreciseStates* states = nullptr;
   Eigen::VectorXd x;
   Eigen::MatrixXd p;
-  std::array<bool, kPppMaxStates> active{};
-  std::array<int, kPppMaxStates> active_list{};
+  std::array<bool, kTotalStates> active{};
+  std::array<int, kTotalStates> active_list{};
   int num_active = 0;
   std::array<GpsTime, kPppMaxSatellites> last_seen{};
   std::array<bool, kPppMaxSatellites> seen{};
@@ -118,9 +122,11 @@ struct PppSolver::Impl {
   std::unique_ptr<CycleSlipDetector> slips;
   SlipFlags flags;
   std::array<Measurement, kMaxMeasurements> meas{};
-  std::array<double, kPppMaxStates> h{};
-  std::array<double, kPppMaxStates> dx{};
+  std::array<double, kTotalStates> h{};
+  std::array<double, kTotalStates> dx{};
   bool initialized = false;
+  bool ins_active = false;  // the motion model's states are in the filter
+  int ins_rejected = 0;     // consecutive epochs screened out against the prediction
   GpsTime last_time{};
   bool have_solution = false;
 
@@ -137,9 +143,38 @@ struct PppSolver::Impl {
     p(i, i) = sigma * sigma;
     active[static_cast<std::size_t>(i)] = true;
   }
+  // The 15 INS states (p, theta, v, bg, ba) in the filter.
+  static int ins_index(int k) noexcept { return k < 3 ? kPos + k : kIns + (k - 3); }
+  // P <- Phi P Phi^T + Q on the INS states and Phi P on their cross terms.
+  void propagate_ins(const PppMotionStep& step) noexcept {
+    for (int c = 0; c < kTotalStates; ++c) {
+      if (!active[static_cast<std::size_t>(c)] || c == kPos || c == kPos + 1 || c == kPos + 2 ||
+          c >= kIns)
+        continue;
+      PppVector15 v;
+      for (int k = 0; k < 15; ++k)
+        v(k) = p(ins_index(k), c);
+      const PppVector15 w = step.phi * v;
+      for (int k = 0; k < 15; ++k) {
+        p(ins_index(k), c) = w(k);
+        p(c, ins_index(k)) = w(k);
+      }
+    }
+    PppMatrix15 pii;
+    for (int r = 0; r < 15; ++r)
+      for (int c = 0; c < 15; ++c)
+        pii(r, c) = p(ins_index(r), ins_index(c));
+    pii = step.phi * pii * step.phi.transpose() + step.q;
+    for (int r = 0; r < 15; ++r)
+      for (int c = 0; c < 15; ++c)
+        p(ins_index(r), ins_index(c)) = 0.5 * (pii(r, c) + pii(c, r));
+    x.segment<3>(kPos) = step.position_m;
+    for (int k = 0; k < kPppMotionStates; ++k)
+      x(kIns + k) = 0.0;
+  }
   void rebuild_active() {
     num_active = 0;
-    for (int i = 0; i < kPppMaxStates; ++i) {
+    for (int i = 0; i < kTotalStates; ++i) {
       if (active[static_cast<std::size_t>(i)])
         active_list[static_cast<std::size_t>(num_active++)] = i;
     }
@@ -149,8 +184,8 @@ struct PppSolver::Impl {
 PppSolver::PppSolver(const PppConfig& config, const PreciseStates& states)
     : config_(config), impl_(std::make_unique<Impl>()) {
   impl_->states = &states;
-  impl_->x = Eigen::VectorXd::Zero(kPppMaxStates);
-  impl_->p = Eigen::MatrixXd::Zero(kPppMaxStates, kPppMaxStates);
+  impl_->x = Eigen::VectorXd::Zero(kTotalStates);
+  impl_->p = Eigen::MatrixXd::Zero(kTotalStates, kTotalStates);
   CycleSlipConfig slip;
   slip.max_gap_s = config.max_gap_s;
   // 30 s data: the geometry-free combination moves by the ionosphere's
@@ -189,6 +224,8 @@ Result<PppSolution> PppSolver::update(const ObsEpoch& epoch,
 
   // ---- Prediction.
   const double dt = m.initialized ? (epoch.time - m.last_time).to_seconds() : 0.0;
+  bool predicted = false;
+  PppMotionStep motion_step;
   if (!m.initialized) {
     if (approx_position_ecef_m.norm() < 6.0e6) {
       ++counters_.too_few;
@@ -201,7 +238,16 @@ Result<PppSolution> PppSolver::update(const ObsEpoch& epoch,
     m.activate(kZwd, z.wet_m, config_.zwd_initial_sigma_m);
     m.initialized = true;
   } else {
-    if (config_.kinematic) {
+    predicted = m.ins_active && motion_->predict(epoch.time, &motion_step);
+    if (m.ins_active && !predicted) {  // the model lost its state: the kinematic model again
+      for (int k = 0; k < kPppMotionStates; ++k)
+        m.deactivate(kIns + k);
+      m.ins_active = false;
+    }
+    if (predicted) {
+      m.propagate_ins(motion_step);
+      ++counters_.motion_predicted;
+    } else if (config_.kinematic) {
       const Eigen::Vector3d seed =
           m.have_solution ? Eigen::Vector3d(m.x.segment<3>(kPos)) : approx_position_ecef_m;
       for (int k = 0; k < 3; ++k)
@@ -233,7 +279,9 @@ Result<PppSolution> PppSolver::update(const ObsEpoch& epoch,
   m.slips->update(epoch, &m.flags);
 
   // ---- Models at the prediction.
-  const Eigen::Vector3d marker = m.x.segment<3>(kPos);
+  const Eigen::Vector3d lever =
+      predicted ? motion_step.lever_ecef_m : Eigen::Vector3d(Eigen::Vector3d::Zero());
+  const Eigen::Vector3d marker = m.x.segment<3>(kPos) + lever;
   const Geodetic geo = ecef_to_geodetic(marker);
   const SunMoon sun_moon = sun_moon_ecef(epoch.time);
   Eigen::Vector3d rx_offset = enu_to_ecef_vector(config_.arp_enu_m, geo);
@@ -411,6 +459,11 @@ Result<PppSolution> PppSolver::update(const ObsEpoch& epoch,
         mm.variance_m2 = s * s * (1.0 + 1.0 / (sin_el * sin_el));
         for (int k = 0; k < 3; ++k)
           mm.add(kPos + k, row.d_position(k));
+        if (predicted) {  // antenna = p + Exp(theta) R l
+          const Eigen::Vector3d d_theta = lever.cross(row.d_position);
+          for (int k = 0; k < 3; ++k)
+            mm.add(kIns + k, d_theta(k));
+        }
         mm.add(clock_state, row.d_clock);
         mm.add(kZwd, row.d_zwd);
         mm.add(io, row.d_iono);
@@ -463,6 +516,7 @@ Result<PppSolution> PppSolver::update(const ObsEpoch& epoch,
 
   if (sats < 4) {
     ++counters_.too_few;
+    finish_motion(epoch.time, predicted, motion_step, sol);
     sol.epoch_time_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     return sol;
@@ -548,23 +602,62 @@ Result<PppSolution> PppSolver::update(const ObsEpoch& epoch,
 
   if (num_code < 4) {
     ++counters_.too_few;
+    finish_motion(epoch.time, predicted, motion_step, sol);
+    if (predicted && ++m.ins_rejected >= config_.motion_max_rejected_epochs) {
+      for (int k = 0; k < kPppMotionStates; ++k)
+        m.deactivate(kIns + k);
+      m.ins_active = false;
+      m.ins_rejected = 0;
+      m.have_solution = false;  // the kinematic model starts again from the SPP
+      motion_->lost();
+      ++counters_.motion_losses;
+    }
     sol.epoch_time_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     return sol;
   }
   ++counters_.solved;
   m.have_solution = true;
+  m.ins_rejected = 0;
   sol.status = PppStatus::kFloat;
-  sol.position_ecef_m = m.x.segment<3>(kPos);
+  sol.position_ecef_m = m.x.segment<3>(kPos) + lever;  // the antenna (marker)
   sol.position_cov_ecef_m2 = m.p.block<3, 3>(kPos, kPos);
   sol.zwd_m = m.x(kZwd);
   sol.clock_m = m.active[kClock] ? m.x(kClock) : m.x(kClock + 1);
   sol.num_satellites = sats;
   sol.num_code = num_code;
   sol.num_phase = num_phase;
+  finish_motion(epoch.time, predicted, motion_step, sol);
   sol.epoch_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return sol;
+}
+
+void PppSolver::finish_motion(GpsTime t, bool predicted, const PppMotionStep& step,
+                              const PppSolution& sol) noexcept {
+  if (motion_ == nullptr)
+    return;
+  Impl& m = *impl_;
+  PppVector15 dx = PppVector15::Zero();
+  if (predicted) {
+    dx.head<3>() = m.x.segment<3>(kPos) - step.position_m;
+    for (int k = 0; k < kPppMotionStates; ++k) {
+      dx(3 + k) = m.x(kIns + k);
+      m.x(kIns + k) = 0.0;
+    }
+    (void)motion_->corrected(t, true, sol, dx, nullptr);
+    return;
+  }
+  PppMotionStart start;
+  if (!motion_->corrected(t, false, sol, dx, &start))
+    return;
+  // The model starts here: the position state becomes the IMU's (its
+  // covariance and correlations stay), the INS error states join.
+  m.x.segment<3>(kPos) -= start.lever_ecef_m;
+  for (int k = 0; k < kPppMotionStates; ++k)
+    m.activate(kIns + k, 0.0, start.sigma(k));
+  m.ins_active = true;
+  ++counters_.motion_starts;
 }
 
 }  // namespace gici::gnss

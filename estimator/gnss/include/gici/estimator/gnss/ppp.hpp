@@ -39,6 +39,21 @@
 // eclipse_exclusion after it (yaw manoeuvres), below the mask, without both
 // frequencies' code and phase.
 //
+// Motion model (PPP-TC, set_motion()): an INS (estimator/ins ppp_ins.hpp)
+// replaces the kinematic position's white noise. Once the model has
+// started, the position state is the IMU's, and the filter carries the
+// INS's error states [attitude (left, ECEF), velocity, gyro bias,
+// accelerometer bias] next to its own: each epoch the model's prediction
+// gives the position and the transition Phi and noise Q of the 15 states
+// [p, theta, v, bg, ba] since the last epoch (P_ins <- Phi P_ins Phi^T + Q,
+// the cross-covariances with the GNSS states <- Phi P_cross), the
+// observations see the antenna at p + R l (d/dtheta = (R l) x d/dp), and
+// after the update the correction goes back to the model and the error
+// states return to zero. The innovation test then screens each satellite's
+// raw code and phase against the INS prediction; when it leaves fewer than
+// four codes for motion_max_rejected_epochs epochs in a row, the INS states
+// are dropped (counted) and the model starts again later.
+//
 // Slips: CycleSlipDetector (cycle_slip.hpp: LLI, gap, geometry-free,
 // Melbourne-Wuebbena) on the epoch; a flagged satellite's ambiguities are
 // reset. A satellite unseen for longer than max_gap_s loses all its states.
@@ -98,12 +113,55 @@ struct PppConfig {
   double eclipse_exclusion_s = 1800.0;
   bool solid_tide = true;
   bool windup = true;
+  // Motion model: after this many consecutive epochs whose code the
+  // screening left below four measurements against the model's prediction,
+  // the filter drops the model's states and returns to its kinematic model.
+  int motion_max_rejected_epochs = 3;
   // Receiver antenna: ARP above the marker (east, north, up, m) and the
   // ANTEX entry (PCO and PCV; null: none). Satellite PCV: the ANTEX set
   // (null: none). Both must outlive the solver.
   Eigen::Vector3d arp_enu_m = Eigen::Vector3d::Zero();
   const Antenna* receiver_antenna = nullptr;
   const AntennaSet* satellite_antennas = nullptr;
+};
+
+// The INS error states the filter carries with a motion model.
+inline constexpr int kPppMotionStates = 12;  // theta, v, bg, ba
+using PppMatrix15 = Eigen::Matrix<double, 15, 15>;
+using PppVector15 = Eigen::Matrix<double, 15, 1>;
+
+// The model's prediction to an epoch.
+struct PppMotionStep {
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();    // IMU, ECEF
+  Eigen::Vector3d lever_ecef_m = Eigen::Vector3d::Zero();  // R l: antenna - IMU
+  PppMatrix15 phi = PppMatrix15::Identity();               // order p, theta, v, bg, ba
+  PppMatrix15 q = PppMatrix15::Zero();
+};
+// The model's start: its error states' standard deviations (theta, v, bg,
+// ba) and the lever arm in ECEF at the epoch it starts at.
+struct PppMotionStart {
+  Eigen::Matrix<double, kPppMotionStates, 1> sigma =
+      Eigen::Matrix<double, kPppMotionStates, 1>::Ones();
+  Eigen::Vector3d lever_ecef_m = Eigen::Vector3d::Zero();
+};
+
+struct PppSolution;
+
+class PppMotion {
+ public:
+  virtual ~PppMotion() = default;
+  // Before the epoch at t: true with the prediction once the model has
+  // started (false: the filter's own kinematic position).
+  virtual bool predict(GpsTime t, PppMotionStep* step) = 0;
+  // After the epoch: with a prediction, dx is the correction of the 15
+  // states (p, theta, v, bg, ba) for the model to apply. Without one, the
+  // model may start at this epoch from the solution (antenna position): it
+  // returns true and fills *start.
+  virtual bool corrected(GpsTime t, bool predicted, const PppSolution& solution,
+                         const PppVector15& dx, PppMotionStart* start) = 0;
+  // The filter dropped the model's states (its prediction was screened out):
+  // the model may start again later (corrected() without a prediction).
+  virtual void lost() = 0;
 };
 
 enum class PppStatus : std::uint8_t { kNone, kFloat };
@@ -136,6 +194,9 @@ struct PppCounters {
   std::uint64_t slip_resets = 0;  // satellites whose ambiguities the detector reset
   std::uint64_t gap_resets = 0;   // satellites that lost their states (unseen)
   std::uint64_t ambiguities_added = 0;
+  std::uint64_t motion_predicted = 0;  // epochs with the motion model's prediction
+  std::uint64_t motion_starts = 0;
+  std::uint64_t motion_losses = 0;  // the model's states dropped (prediction screened out)
 };
 
 // One row of the observation model: the modelled value at the linearisation
@@ -185,14 +246,21 @@ class PppSolver {
   // solution with status kNone.
   Result<PppSolution> update(const ObsEpoch& epoch, const Eigen::Vector3d& approx_position_ecef_m);
 
+  // The motion model (null: none); it must outlive the solver. Set before
+  // the first update.
+  void set_motion(PppMotion* motion) noexcept { motion_ = motion; }
+
   [[nodiscard]] const PppCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] const PppConfig& config() const noexcept { return config_; }
 
  private:
   struct Impl;
   PppSolver(const PppConfig& config, const PreciseStates& states);
+  void finish_motion(GpsTime t, bool predicted, const PppMotionStep& step,
+                     const PppSolution& sol) noexcept;
   PppConfig config_;
   PppCounters counters_;
+  PppMotion* motion_ = nullptr;
   std::unique_ptr<Impl> impl_;
 };
 
