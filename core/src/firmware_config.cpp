@@ -33,6 +33,7 @@ logging:
   level: info            # trace | debug | info | warn | error | off
   async_queue: 8192      # messages; power of two, 16..1048576
   file: ""               # "" = stderr only
+  status_interval: 1     # GPS seconds between status lines (0..86400; 0 = none)
 )yaml";
 
 constexpr std::string_view kMaxSpeed = "max";

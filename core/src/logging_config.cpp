@@ -8,6 +8,7 @@ void describe(config::Visitor& v, LoggingConfig& c) {
           config::power_of_two(LoggingConfig::kMinAsyncQueueMessages,
                                LoggingConfig::kMaxAsyncQueueMessages));
   v.field("file", c.file);
+  v.field("status_interval", c.status_interval_s, config::RealRange{0.0, 86400.0});
 }
 
 }  // namespace gici

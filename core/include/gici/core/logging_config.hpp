@@ -33,11 +33,14 @@ struct LoggingConfig {
   log::Level level = log::Level::kInfo;
   std::size_t async_queue_messages = 8192;  // capacity of the asynchronous queue
   std::string file;                         // log file, appended to; "" = stderr only
+  // GPS seconds between the firmware's status lines (solution status and
+  // accuracy, fw/status_line.hpp); 0 = none.
+  double status_interval_s = 1.0;
 
   bool operator==(const LoggingConfig&) const = default;
 };
 
-// Keys: level, async_queue, file.
+// Keys: level, async_queue, file, status_interval.
 void describe(config::Visitor& v, LoggingConfig& c);
 
 }  // namespace gici
