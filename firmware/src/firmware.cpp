@@ -323,8 +323,13 @@ Status Firmware::open_sim_folder(const std::string& dir, sim::SimBackend& backen
       return make_error(Errc::kInvalidArgument, "replay: {}: no observation epochs", set->obs);
     origin = first->time;
   }
+  const GpsTime first_obs = origin;
   if (imu_recording_ && imu_recording_->records.front().time < origin)
     origin = imu_recording_->records.front().time;
+  // Fault injection: times are seconds from the first observation epoch.
+  faults_ = set->faults;
+  fault_zero_board_ns_ = kReplayStartNs + (first_obs - origin).ns();
+  const auto fault_gps = [&](double s) { return first_obs + Duration::from_seconds(s); };
 
   replay::RinexReplayOptions options;
   options.start_ns = kReplayStartNs;
@@ -333,10 +338,40 @@ Status Firmware::open_sim_folder(const std::string& dir, sim::SimBackend& backen
   options.time_logs = imu_recording_ != nullptr;  // for the PPS clock model
   for (GnssSystem s : kAllSystems)
     options.lookahead_s[static_cast<std::size_t>(s)] = gnss::ephemeris_validity_s(s);
+  for (const replay::ReplayFault& f : faults_) {
+    if (f.kind == replay::FaultKind::kGnssOutage)
+      options.outages.push_back({fault_gps(f.from_s), fault_gps(f.to_s)});
+    if (f.kind == replay::FaultKind::kSatelliteBias)
+      options.biases.push_back({f.sat, f.metres, fault_gps(f.from_s), fault_gps(f.to_s)});
+    const bool timing_fault = f.kind == replay::FaultKind::kPpsLoss ||
+                              f.kind == replay::FaultKind::kClockStep ||
+                              f.kind == replay::FaultKind::kImuStuckAxis;
+    if (timing_fault && !imu_recording_) {
+      return make_error(Errc::kInvalidArgument,
+                        "replay: {}:{}: {} needs an IMU log (PPS and BMI088 run with navigation)",
+                        set->manifest, f.line, replay::to_string(f.kind));
+    }
+  }
   replay::RinexReplayStats stats;
   auto plan = replay::plan_rinex_replay(set->obs, set->nav, options, &stats);
   if (!plan.ok())
     return plan.error();
+  for (const replay::ReplayFault& f : faults_) {
+    const std::int64_t at_ns = fault_zero_board_ns_ + Duration::from_seconds(f.from_s).ns();
+    Result<std::uint64_t> damaged = std::uint64_t{0};
+    if (f.kind == replay::FaultKind::kUartGarbage) {
+      damaged = replay::insert_garbage(*plan, at_ns, f.bytes, f.seed);
+      report_.replay.garbage_bytes += f.bytes;
+    } else if (f.kind == replay::FaultKind::kUartDrop) {
+      damaged = replay::drop_bytes(*plan, at_ns, f.bytes);
+      report_.replay.dropped_bytes += f.bytes;
+    }
+    if (!damaged.ok())
+      return damaged.error().with_context(fmt::format("replay: {}:{}", set->manifest, f.line));
+  }
+  report_.replay.faults = faults_.size();
+  report_.replay.outage_epochs = stats.outage_epochs;
+  report_.replay.biased_signals = stats.biased_signals;
   GICI_RETURN_IF_ERROR(replay::schedule_replay(*plan, uart));
   report_.replay.bytes = plan->bytes.size();
   report_.replay.bursts = plan->bursts.size();
@@ -359,6 +394,18 @@ Status Firmware::open_imu(sim::SimBackend& backend, std::int64_t offset_ns) {
   const replay::ImuReplayTruth* truth = imu_truth_.get();
   imu_model_ = std::make_unique<sim::SimBmi088>(
       *sim_clock_, [truth](std::int64_t t_ns) { return truth->at(t_ns); });
+  std::array<bool, 2> die_stuck{};
+  for (const replay::ReplayFault& f : faults_) {
+    if (f.kind != replay::FaultKind::kImuStuckAxis)
+      continue;
+    if (die_stuck[f.gyro ? 1 : 0])
+      return make_error(Errc::kUnsupported, "replay: line {}: one imu_stuck_axis per die", f.line);
+    die_stuck[f.gyro ? 1 : 0] = true;
+    imu_model_->set_stuck_axis_window(f.gyro ? sim::Bmi088Die::kGyro : sim::Bmi088Die::kAccel,
+                                      f.axis,
+                                      fault_zero_board_ns_ + Duration::from_seconds(f.from_s).ns(),
+                                      fault_zero_board_ns_ + Duration::from_seconds(f.to_s).ns());
+  }
   GICI_RETURN_IF_ERROR(backend.add_spi_model("imu_accel", imu_model_->accel_model()));
   GICI_RETURN_IF_ERROR(backend.add_spi_model("imu_gyro", imu_model_->gyro_model()));
   auto accel = backend.open_spi("imu_accel");
@@ -439,9 +486,26 @@ Status Firmware::open_navigation(sim::SimBackend& backend, const std::string& di
   constexpr std::int64_t kSecond = 1'000'000'000;
   sim::SimPpsConfig pps;
   pps.offset_ns = ((offset_ns % kSecond) + kSecond) % kSecond;
+  bool stepped = false;
+  for (const replay::ReplayFault& f : faults_) {
+    if (f.kind != replay::FaultKind::kClockStep)
+      continue;
+    if (stepped)
+      return make_error(Errc::kUnsupported, "replay: line {}: one clock_step per replay", f.line);
+    pps.step_at_ns = fault_zero_board_ns_ + Duration::from_seconds(f.from_s).ns();
+    pps.step_ns = f.step_ns;
+    stepped = true;
+  }
   auto added = backend.add_pps("pps", pps);
   if (!added.ok())
     return added.error().with_context("replay PPS");
+  for (const replay::ReplayFault& f : faults_) {
+    if (f.kind != replay::FaultKind::kPpsLoss)
+      continue;
+    GICI_RETURN_IF_ERROR(
+        (*added)->add_dropout(fault_zero_board_ns_ + Duration::from_seconds(f.from_s).ns(),
+                              fault_zero_board_ns_ + Duration::from_seconds(f.to_s).ns()));
+  }
   auto source = backend.open_pps("pps");
   if (!source.ok())
     return source.error();

@@ -68,11 +68,17 @@ void NavStage::advance(std::int64_t now_ns) noexcept {
 
 void NavStage::on_spp_solution(const gnss::SppSolution& solution) noexcept {
   ++counts_.gnss_epochs;
+  const timing::BoardConversion board = clock_.to_board(solution.time);
   if (!solution.ok()) {
     ++counts_.gnss_not_solved;
+    if (fine(board.quality) && board.sigma_ns <= config_.max_time_sigma_ns) {
+      ++counts_.gnss_coasted;
+      queue_pending(Pending{solution.time, board.board_ns, board.sigma_ns, board.quality, false});
+      if (have_imu_)
+        record_due(last_imu_ns_);
+    }
     return;
   }
-  const timing::BoardConversion board = clock_.to_board(solution.time);
   if (!fine(board.quality) || !(board.sigma_ns <= config_.max_time_sigma_ns)) {
     ++counts_.gnss_without_time;
     return;
@@ -99,13 +105,7 @@ void NavStage::on_spp_solution(const gnss::SppSolution& solution) noexcept {
     return;
   }
   ++counts_.gnss_fed;
-  if (pending_count_ == kPendingSlots) {
-    ++counts_.pending_full;
-  } else {
-    pending_[(pending_head_ + pending_count_) % kPendingSlots] =
-        Pending{solution.time, board.board_ns, board.sigma_ns};
-    ++pending_count_;
-  }
+  queue_pending(Pending{solution.time, board.board_ns, board.sigma_ns, board.quality, true});
   ins::LcSnapshot snapshot;
   if (lc_->snapshot(&snapshot)) {
     handover_.publish(snapshot);
@@ -131,7 +131,16 @@ void NavStage::on_imu(const ImuSample& sample) noexcept {
   record_due(sample.t.ns());
 }
 
-// The solutions of the fed epochs the IMU has passed.
+void NavStage::queue_pending(const Pending& p) noexcept {
+  if (pending_count_ == kPendingSlots) {
+    ++counts_.pending_full;
+    return;
+  }
+  pending_[(pending_head_ + pending_count_) % kPendingSlots] = p;
+  ++pending_count_;
+}
+
+// The solutions of the fed (and coasted) epochs the IMU has passed.
 void NavStage::record_due(std::int64_t imu_t_ns) noexcept {
   while (pending_count_ > 0) {
     const Pending& p = pending_[pending_head_];
@@ -148,7 +157,9 @@ void NavStage::record_due(std::int64_t imu_t_ns) noexcept {
         e.time = p.time;
         e.board_ns = p.board_ns;
         e.time_sigma_ns = p.sigma_ns;
+        e.time_quality = p.quality;
         e.status = out.status;
+        e.gnss_used = p.gnss_used;
         e.antenna_position_ecef_m = out.antenna_position_ecef_m;
         e.velocity_ecef_m_s = out.state.v_m_s;
         const Eigen::Quaterniond q(out.state.r_eb);

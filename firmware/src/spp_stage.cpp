@@ -52,6 +52,12 @@ void SppStage::on_observations(const ObsEpoch& epoch, const drivers::tersus::Oem
   out.status = sol.status;
   out.position_ecef_m = sol.position_ecef_m;
   out.num_satellites = sol.num_satellites;
+  out.num_excluded = sol.num_excluded;
+  if (sol.num_excluded > 0) {
+    out.first_excluded = sol.excluded[0];
+    ++counts_.epochs_with_exclusion;
+    counts_.satellites_excluded += static_cast<std::uint64_t>(sol.num_excluded);
+  }
   counts_.last = out;
   counts_.has_last = true;
   if (history_.size() < history_capacity_) {

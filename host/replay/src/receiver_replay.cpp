@@ -1,9 +1,11 @@
 #include "gici/replay/receiver_replay.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <random>
 #include <utility>
 
 #include "gici/drivers/tersus/oem4_framer.hpp"
@@ -109,6 +111,59 @@ Result<ReplayPlan> plan_oem4_replay(std::vector<std::uint8_t> bytes, std::string
   framer.finish(planner);
   planner.finish(plan.bytes.size());
   return plan;
+}
+
+namespace {
+
+Result<std::size_t> burst_at(const ReplayPlan& plan, std::int64_t t_ns) {
+  for (std::size_t i = 0; i < plan.bursts.size(); ++i) {
+    if (plan.bursts[i].t_ns >= t_ns && plan.bursts[i].size > 0)
+      return i;
+  }
+  return make_error(Errc::kOutOfRange, "{}: no receiver burst at or after board time {:.3f} s",
+                    plan.source, static_cast<double>(t_ns) * 1e-9);
+}
+
+}  // namespace
+
+Result<std::uint64_t> insert_garbage(ReplayPlan& plan, std::int64_t t_ns, std::size_t bytes,
+                                     std::uint64_t seed) {
+  auto index = burst_at(plan, t_ns);
+  if (!index.ok())
+    return index.error();
+  ReplayBurst& burst = plan.bursts[*index];
+  const std::uint64_t at = burst.offset + burst.size / 2;
+  std::mt19937_64 gen(seed);
+  std::vector<std::uint8_t> garbage(bytes);
+  for (std::uint8_t& b : garbage)
+    b = static_cast<std::uint8_t>(gen() >> 56);
+  plan.bytes.insert(plan.bytes.begin() + static_cast<std::ptrdiff_t>(at), garbage.begin(),
+                    garbage.end());
+  burst.size += bytes;
+  for (std::size_t i = *index + 1; i < plan.bursts.size(); ++i)
+    plan.bursts[i].offset += bytes;
+  return at;
+}
+
+Result<std::uint64_t> drop_bytes(ReplayPlan& plan, std::int64_t t_ns, std::size_t bytes) {
+  auto index = burst_at(plan, t_ns);
+  if (!index.ok())
+    return index.error();
+  const ReplayBurst& first = plan.bursts[*index];
+  const std::uint64_t at = first.offset + first.size / 2;
+  const std::uint64_t end = std::min<std::uint64_t>(at + bytes, plan.bytes.size());
+  for (ReplayBurst& b : plan.bursts) {
+    const std::uint64_t b_end = b.offset + b.size;
+    const std::uint64_t cut_begin = std::max<std::uint64_t>(b.offset, at);
+    const std::uint64_t cut_end = std::min<std::uint64_t>(b_end, end);
+    const std::uint64_t cut = cut_end > cut_begin ? cut_end - cut_begin : 0;
+    const std::uint64_t before = b.offset > at ? std::min<std::uint64_t>(b.offset, end) - at : 0;
+    b.offset -= before;
+    b.size -= cut;
+  }
+  plan.bytes.erase(plan.bytes.begin() + static_cast<std::ptrdiff_t>(at),
+                   plan.bytes.begin() + static_cast<std::ptrdiff_t>(end));
+  return at;
 }
 
 Status schedule_replay(const ReplayPlan& plan, sim::SimUart& uart) {

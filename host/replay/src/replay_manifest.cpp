@@ -1,5 +1,8 @@
 #include "gici/replay/replay_manifest.hpp"
 
+#include <array>
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -45,7 +48,189 @@ std::string resolve(const std::string& dir, const std::string& path) {
   return (std::filesystem::path(dir) / path).string();
 }
 
+struct FaultSpec {
+  std::string_view name;
+  FaultKind kind;
+  std::string_view keys;  // the keys it takes, for messages
+};
+constexpr std::array<FaultSpec, 7> kFaultSpecs{{
+    {"gnss_outage", FaultKind::kGnssOutage, "from, to"},
+    {"satellite_bias", FaultKind::kSatelliteBias, "sat, metres, from, to"},
+    {"uart_garbage", FaultKind::kUartGarbage, "at, bytes, seed"},
+    {"uart_drop", FaultKind::kUartDrop, "at, bytes"},
+    {"pps_loss", FaultKind::kPpsLoss, "from, to"},
+    {"clock_step", FaultKind::kClockStep, "at, ns"},
+    {"imu_stuck_axis", FaultKind::kImuStuckAxis, "die, axis, from, to"},
+}};
+
+// Largest number of bytes one uart_garbage / uart_drop item may touch.
+constexpr double kMaxFaultBytes = 1 << 20;
+
+Result<double> number(std::string_view v, std::string_view where, std::string_view key) {
+  const std::string text(v);
+  char* end = nullptr;
+  const double x = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(x))
+    return make_error(Errc::kInvalidArgument, "{}: '{}' is not a number: '{}'", where, key,
+                      v.substr(0, 40));
+  return x;
+}
+
+// Whether `key` is one of the comma-separated `keys`.
+bool takes(std::string_view keys, std::string_view key) {
+  while (!keys.empty()) {
+    const std::size_t comma = keys.find(',');
+    if (trim(keys.substr(0, comma)) == key)
+      return true;
+    keys.remove_prefix(comma == std::string_view::npos ? keys.size() : comma + 1);
+  }
+  return false;
+}
+
+// "- kind: {key: value, ...}" (the text after the dash).
+Result<ReplayFault> parse_fault(std::string_view item, std::string_view where) {
+  const std::size_t colon = item.find(':');
+  if (colon == std::string_view::npos)
+    return make_error(Errc::kInvalidArgument, "{}: expected '- kind: {{key: value, ...}}'", where);
+  const std::string_view name = trim(item.substr(0, colon));
+  std::string_view body = trim(item.substr(colon + 1));
+  const FaultSpec* spec = nullptr;
+  for (const FaultSpec& f : kFaultSpecs) {
+    if (f.name == name)
+      spec = &f;
+  }
+  if (spec == nullptr) {
+    return make_error(Errc::kInvalidArgument,
+                      "{}: unknown fault '{}' (gnss_outage, satellite_bias, uart_garbage, "
+                      "uart_drop, pps_loss, clock_step, imu_stuck_axis)",
+                      where, name.substr(0, 40));
+  }
+  const std::string at = fmt::format("{}: {}", where, spec->name);
+  if (body.size() < 2 || body.front() != '{' || body.back() != '}')
+    return make_error(Errc::kInvalidArgument, "{}: expected a flow map {{{}}}", at, spec->keys);
+  body = body.substr(1, body.size() - 2);
+  ReplayFault fault;
+  fault.kind = spec->kind;
+  bool has_from = false, has_to = false, has_at = false, has_sat = false, has_metres = false,
+       has_bytes = false, has_ns = false, has_die = false, has_axis = false;
+  while (!trim(body).empty()) {
+    const std::size_t comma = body.find(',');
+    const std::string_view pair = body.substr(0, comma);
+    body.remove_prefix(comma == std::string_view::npos ? body.size() : comma + 1);
+    const std::size_t c = pair.find(':');
+    if (c == std::string_view::npos)
+      return make_error(Errc::kInvalidArgument, "{}: expected 'key: value', got '{}'", at,
+                        trim(pair).substr(0, 40));
+    const std::string_view key = trim(pair.substr(0, c));
+    const std::string_view value = trim(pair.substr(c + 1));
+    if (value.empty())
+      return make_error(Errc::kInvalidArgument, "{}: '{}' has no value", at, key);
+    if (!takes(spec->keys, key)) {
+      return make_error(Errc::kInvalidArgument, "{}: unknown key '{}' ({})", at, key.substr(0, 40),
+                        spec->keys);
+    }
+    if (key == "sat") {
+      auto sat = parse_sat_id(value);
+      if (!sat.ok())
+        return make_error(Errc::kInvalidArgument, "{}: sat '{}' is not a satellite (e.g. G05)", at,
+                          value.substr(0, 40));
+      fault.sat = *sat;
+      has_sat = true;
+      continue;
+    }
+    if (key == "die") {
+      if (value != "accel" && value != "gyro")
+        return make_error(Errc::kInvalidArgument, "{}: die '{}' is not 'accel' or 'gyro'", at,
+                          value.substr(0, 40));
+      fault.gyro = value == "gyro";
+      has_die = true;
+      continue;
+    }
+    if (key == "axis") {
+      if (value != "x" && value != "y" && value != "z")
+        return make_error(Errc::kInvalidArgument, "{}: axis '{}' is not x, y or z", at,
+                          value.substr(0, 40));
+      fault.axis = value[0] - 'x';
+      has_axis = true;
+      continue;
+    }
+    auto x = number(value, at, key);
+    if (!x.ok())
+      return x.error();
+    if (key == "from") {
+      fault.from_s = *x;
+      has_from = true;
+    } else if (key == "to") {
+      fault.to_s = *x;
+      has_to = true;
+    } else if (key == "at") {
+      fault.from_s = *x;
+      has_at = true;
+    } else if (key == "metres") {
+      fault.metres = *x;
+      has_metres = true;
+    } else if (key == "bytes") {
+      if (*x < 1 || *x > kMaxFaultBytes || std::floor(*x) != *x)
+        return make_error(Errc::kInvalidArgument, "{}: bytes {} (a whole number in 1..{})", at, *x,
+                          kMaxFaultBytes);
+      fault.bytes = static_cast<std::size_t>(*x);
+      has_bytes = true;
+    } else if (key == "seed") {
+      if (*x < 0 || std::floor(*x) != *x || *x > 4e18)
+        return make_error(Errc::kInvalidArgument, "{}: seed {} (a whole number >= 0)", at, *x);
+      fault.seed = static_cast<std::uint64_t>(*x);
+    } else if (key == "ns") {
+      if (*x == 0 || std::abs(*x) >= 5e8 || std::floor(*x) != *x)
+        return make_error(Errc::kInvalidArgument,
+                          "{}: ns {} (a whole, non-zero number below half a second)", at, *x);
+      fault.step_ns = static_cast<std::int64_t>(*x);
+      has_ns = true;
+    }
+  }
+  const auto missing = [&](bool given, std::string_view key) -> Status {
+    if (!given)
+      return make_error(Errc::kInvalidArgument, "{}: no '{}' ({})", at, key, spec->keys);
+    return Status::success();
+  };
+  const bool windowed = takes(spec->keys, "from");
+  if (windowed) {
+    GICI_RETURN_IF_ERROR(missing(has_from, "from"));
+    GICI_RETURN_IF_ERROR(missing(has_to, "to"));
+    if (fault.from_s < 0 || !(fault.to_s > fault.from_s))
+      return make_error(Errc::kInvalidArgument,
+                        "{}: window [{}, {}) s (from >= 0 and to after from)", at, fault.from_s,
+                        fault.to_s);
+  } else {
+    GICI_RETURN_IF_ERROR(missing(has_at, "at"));
+    if (fault.from_s < 0)
+      return make_error(Errc::kInvalidArgument, "{}: at {} s is before the recording", at,
+                        fault.from_s);
+    fault.to_s = fault.from_s;
+  }
+  if (fault.kind == FaultKind::kSatelliteBias) {
+    GICI_RETURN_IF_ERROR(missing(has_sat, "sat"));
+    GICI_RETURN_IF_ERROR(missing(has_metres, "metres"));
+  }
+  if (fault.kind == FaultKind::kUartGarbage || fault.kind == FaultKind::kUartDrop)
+    GICI_RETURN_IF_ERROR(missing(has_bytes, "bytes"));
+  if (fault.kind == FaultKind::kClockStep)
+    GICI_RETURN_IF_ERROR(missing(has_ns, "ns"));
+  if (fault.kind == FaultKind::kImuStuckAxis) {
+    GICI_RETURN_IF_ERROR(missing(has_die, "die"));
+    GICI_RETURN_IF_ERROR(missing(has_axis, "axis"));
+  }
+  return fault;
+}
+
 }  // namespace
+
+std::string_view to_string(FaultKind kind) noexcept {
+  for (const FaultSpec& f : kFaultSpecs) {
+    if (f.kind == kind)
+      return f.name;
+  }
+  return "?";
+}
 
 Result<ReplaySet> parse_replay_manifest(std::string_view text, std::string_view source,
                                         const std::string& dir) {
@@ -53,6 +238,8 @@ Result<ReplaySet> parse_replay_manifest(std::string_view text, std::string_view 
   set.dir = dir;
   set.manifest = std::string(source);
   bool format_given = false;
+  bool in_faults = false;
+  bool faults_seen = false;
   std::size_t line_no = 0;
   while (!text.empty()) {
     const std::size_t nl = text.find('\n');
@@ -60,9 +247,22 @@ Result<ReplaySet> parse_replay_manifest(std::string_view text, std::string_view 
     text.remove_prefix(nl == std::string_view::npos ? text.size() : nl + 1);
     ++line_no;
     const std::string where = fmt::format("{}:{}", source, line_no);
-    line = trim(strip_comment(line));
+    line = strip_comment(line);
+    const bool indented = !line.empty() && (line.front() == ' ' || line.front() == '\t');
+    line = trim(line);
     if (line.empty() || line == "---")
       continue;
+    if (in_faults && indented) {
+      if (line.front() != '-')
+        return make_error(Errc::kInvalidArgument, "{}: a fault item starts with '- '", where);
+      auto fault = parse_fault(trim(line.substr(1)), where);
+      if (!fault.ok())
+        return fault.error();
+      fault->line = line_no;
+      set.faults.push_back(*fault);
+      continue;
+    }
+    in_faults = false;
     const std::size_t colon = line.find(':');
     if (colon == std::string_view::npos || colon == 0) {
       return make_error(Errc::kInvalidArgument, "{}: expected 'key: value', got '{}'", where,
@@ -70,6 +270,12 @@ Result<ReplaySet> parse_replay_manifest(std::string_view text, std::string_view 
     }
     const std::string_view key = trim(line.substr(0, colon));
     const std::string_view value = trim(line.substr(colon + 1));
+    if (key == "faults" && value.empty()) {
+      if (faults_seen)
+        return make_error(Errc::kInvalidArgument, "{}: a second 'faults' list", where);
+      faults_seen = in_faults = true;
+      continue;
+    }
     if (value.empty())
       return make_error(Errc::kInvalidArgument, "{}: '{}' has no value", where, key);
     if (key == "nav") {
@@ -120,7 +326,7 @@ Result<ReplaySet> parse_replay_manifest(std::string_view text, std::string_view 
       format_given = true;
     } else {
       return make_error(Errc::kInvalidArgument,
-                        "{}: unknown key '{}' (obs, nav, imu, imu_format, imu_tag)", where,
+                        "{}: unknown key '{}' (obs, nav, imu, imu_format, imu_tag, faults)", where,
                         key.substr(0, 40));
     }
   }

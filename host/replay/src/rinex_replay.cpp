@@ -186,6 +186,29 @@ Result<ReplayPlan> plan_rinex_replay(const std::string& obs_path,
       last_time_log_s = epoch->time.ns() / kSecond;
     }
 
+    for (const ReplayOutage& o : options.outages) {
+      if (epoch->time >= o.begin && epoch->time < o.end) {
+        const GpsTime t = epoch->time;
+        epoch->clear();
+        epoch->time = t;
+        ++st.outage_epochs;
+        break;
+      }
+    }
+    for (const ReplayPseudorangeBias& b : options.biases) {
+      if (epoch->time < b.begin || epoch->time >= b.end)
+        continue;
+      SatObs* sat = epoch->find(b.sat);
+      if (sat == nullptr)
+        continue;
+      for (SignalObs& s : sat->view()) {
+        if ((s.flags & SignalObs::kHasCode) != 0) {
+          s.pseudorange_m += b.metres;
+          ++st.biased_signals;
+        }
+      }
+    }
+
     const std::size_t burst_offset = plan.bytes.size();
     const auto append = [&](std::span<const std::uint8_t> bytes) {
       plan.bytes.insert(plan.bytes.end(), bytes.begin(), bytes.end());

@@ -107,6 +107,9 @@ struct SimBmi088::DieState {
   int chip_id_override = -1;
   int stuck_axis = -1;
   bool stuck_captured = false;
+  int window_axis = -1;  // set_stuck_axis_window
+  std::int64_t window_begin_ns = 0;
+  std::int64_t window_end_ns = 0;
   std::array<std::int16_t, 3> held{};
   std::uint32_t fail_count = 0;
   std::uint32_t corrupt_count = 0;
@@ -258,6 +261,17 @@ void apply_stuck(std::array<std::int16_t, 3>& raw, int axis, bool& captured,
   }
   raw[static_cast<std::size_t>(axis)] = held[static_cast<std::size_t>(axis)];
 }
+// The axis held at t_ns (set_stuck_axis, else the window's), -1: none. A
+// window's hold is released (captured again next time) outside it.
+int stuck_axis_at(int axis, bool& captured, int window_axis, std::int64_t begin_ns,
+                  std::int64_t end_ns, std::int64_t t_ns) {
+  if (axis >= 0 || window_axis < 0)
+    return axis;
+  if (t_ns >= begin_ns && t_ns < end_ns)
+    return window_axis;
+  captured = false;
+  return -1;
+}
 }  // namespace
 
 void SimBmi088::sample_accel_locked(std::int64_t t_ns) {
@@ -271,7 +285,10 @@ void SimBmi088::sample_accel_locked(std::int64_t t_ns) {
       a += config_.accel_noise_m_s2 * normal_(rng_);
     raw[i] = to_raw(a, lsb);
   }
-  apply_stuck(raw, d.stuck_axis, d.stuck_captured, d.held, d.last_raw);
+  apply_stuck(raw,
+              stuck_axis_at(d.stuck_axis, d.stuck_captured, d.window_axis, d.window_begin_ns,
+                            d.window_end_ns, t_ns),
+              d.stuck_captured, d.held, d.last_raw);
   d.last_raw = raw;
   ++d.samples;
   std::array<std::uint8_t, 7> frame{0x84};
@@ -331,7 +348,10 @@ void SimBmi088::sample_gyro_locked(std::int64_t t_ns) {
       w += config_.gyro_noise_rad_s * normal_(rng_);
     raw[i] = to_raw(w * 180.0 / kPi, 1.0 / lsb_per_dps);
   }
-  apply_stuck(raw, d.stuck_axis, d.stuck_captured, d.held, d.last_raw);
+  apply_stuck(raw,
+              stuck_axis_at(d.stuck_axis, d.stuck_captured, d.window_axis, d.window_begin_ns,
+                            d.window_end_ns, t_ns),
+              d.stuck_captured, d.held, d.last_raw);
   d.last_raw = raw;
   ++d.samples;
   std::array<std::uint8_t, 6> frame{};
@@ -641,6 +661,14 @@ void SimBmi088::set_stuck_axis(Bmi088Die die, int axis) {
   DieState& d = die == Bmi088Die::kAccel ? *acc_ : *gyro_;
   d.stuck_axis = axis;
   d.stuck_captured = false;
+}
+void SimBmi088::set_stuck_axis_window(Bmi088Die die, int axis, std::int64_t begin_ns,
+                                      std::int64_t end_ns) {
+  std::lock_guard lock(mutex_);
+  DieState& d = die == Bmi088Die::kAccel ? *acc_ : *gyro_;
+  d.window_axis = axis;
+  d.window_begin_ns = begin_ns;
+  d.window_end_ns = end_ns;
 }
 void SimBmi088::fail_transfers(Bmi088Die die, std::uint32_t count) {
   std::lock_guard lock(mutex_);

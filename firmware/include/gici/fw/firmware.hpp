@@ -47,6 +47,7 @@ class SimBmi088;
 }  // namespace gici::sim
 namespace gici::replay {
 struct ImuRecording;
+struct ReplayFault;
 class ImuReplayTruth;
 }  // namespace gici::replay
 
@@ -71,6 +72,12 @@ struct ReplaySummary {
   std::uint64_t imu_records = 0;
   double imu_rate_hz = 0.0;
   std::string imu_model;  // the BMI088 configuration chosen for it
+  // Fault injection (replay.yaml faults).
+  std::size_t faults = 0;
+  std::uint64_t outage_epochs = 0;   // epochs sent without observations
+  std::uint64_t biased_signals = 0;  // pseudoranges biased
+  std::uint64_t garbage_bytes = 0;   // random bytes inserted into the receiver stream
+  std::uint64_t dropped_bytes = 0;   // bytes removed from it (asked for)
 };
 
 struct ImuReport {
@@ -197,6 +204,10 @@ class Firmware {
   std::unique_ptr<GnssStreamStage> stage_;
   std::unique_ptr<SppStage> spp_;
   std::unique_ptr<drivers::tersus::Oem4Decoder> decoder_;
+  // Faults injected by the replay folder's manifest; board time of its first
+  // observation epoch (fault times count from there).
+  std::vector<replay::ReplayFault> faults_;
+  std::int64_t fault_zero_board_ns_ = 0;
   // IMU (replay folders with an IMU log).
   std::unique_ptr<replay::ImuRecording> imu_recording_;
   std::unique_ptr<replay::ImuReplayTruth> imu_truth_;

@@ -17,7 +17,11 @@
 //
 // Solutions: for every GNSS epoch given to the estimator, once the IMU has
 // passed its time, the antenna position, IMU attitude and status at that
-// time are kept (a history reserved at construction).
+// time are kept (a history reserved at construction). An epoch the SPP
+// could not solve (an outage: too few satellites) but the clock model maps
+// gets the IMU propagation at its time as well (gnss_used false), so the
+// output goes on through an outage, flagged kDeadReckoning once it lasts
+// longer than LcConfig::gnss_timeout_s.
 //
 // Everything is sized at create(); the handlers allocate nothing of ours
 // (Ceres allocates inside a solve, as loose_coupling.hpp says).
@@ -63,10 +67,12 @@ struct NavEpoch {
   GpsTime time;                // the GNSS epoch
   std::int64_t board_ns = 0;   // its board time (the clock model's mapping)
   double time_sigma_ns = 0.0;  // of that mapping
+  timing::ClockQuality time_quality = timing::ClockQuality::kUnsynchronised;  // of that mapping
   ins::LcStatus status = ins::LcStatus::kAligning;
   Eigen::Vector3d antenna_position_ecef_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d velocity_ecef_m_s = Eigen::Vector3d::Zero();  // IMU
   Eigen::Vector4d q_eb = Eigen::Vector4d(0, 0, 0, 1);           // x y z w, body -> ECEF
+  bool gnss_used = true;  // false: the SPP failed at this epoch (the IMU propagation)
 };
 
 struct NavStageCounts {
@@ -74,6 +80,7 @@ struct NavStageCounts {
   std::uint64_t time_messages = 0;
   std::uint64_t gnss_epochs = 0;        // SPP solutions offered
   std::uint64_t gnss_not_solved = 0;    // the SPP failed: nothing to give
+  std::uint64_t gnss_coasted = 0;       // of those, timed: the IMU propagation is kept
   std::uint64_t gnss_without_time = 0;  // the clock model could not map it finely enough
   std::uint64_t gnss_fed = 0;           // given to the estimator
   std::uint64_t gnss_refused = 0;       // the estimator refused (an error status)
@@ -126,7 +133,10 @@ class NavStage {
     GpsTime time;
     std::int64_t board_ns = 0;
     double sigma_ns = 0.0;
+    timing::ClockQuality quality = timing::ClockQuality::kUnsynchronised;
+    bool gnss_used = true;
   };
+  void queue_pending(const Pending& p) noexcept;
   static constexpr std::size_t kPendingSlots = 64;
 
   NavStageConfig config_;

@@ -34,6 +34,8 @@ struct EpochSolution {
   gnss::SppStatus status = gnss::SppStatus::kTooFewSatellites;
   Eigen::Vector3d position_ecef_m = Eigen::Vector3d::Zero();
   int num_satellites = 0;
+  int num_excluded = 0;  // satellites removed by fault exclusion
+  SatId first_excluded;  // the first of them
 };
 
 struct SppStageCounts {
@@ -49,6 +51,9 @@ struct SppStageCounts {
   std::int64_t solve_ns_max = 0;
   std::int64_t solve_ns_total = 0;
   std::uint64_t history_full = 0;  // solutions not kept (history capacity reached)
+  // Fault detection and exclusion (the solver's chi-square test).
+  std::uint64_t epochs_with_exclusion = 0;
+  std::uint64_t satellites_excluded = 0;
   EpochSolution last;
   bool has_last = false;
 };

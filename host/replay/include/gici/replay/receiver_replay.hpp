@@ -52,6 +52,15 @@ Result<std::vector<std::uint8_t>> read_file_bytes(const std::string& path,
 Result<ReplayPlan> plan_oem4_replay(std::vector<std::uint8_t> bytes, std::string source,
                                     std::int64_t start_ns, std::int64_t latency_ns);
 
+// Stream faults (fault-injection replays): `bytes` random bytes (a generator
+// seeded with `seed`) inserted in the middle of the first burst at or after
+// board time t_ns, or `bytes` bytes removed from there on (across bursts when
+// the burst is shorter). Errors: no burst at or after t_ns. Return the file
+// offset where the damage starts.
+Result<std::uint64_t> insert_garbage(ReplayPlan& plan, std::int64_t t_ns, std::size_t bytes,
+                                     std::uint64_t seed);
+Result<std::uint64_t> drop_bytes(ReplayPlan& plan, std::int64_t t_ns, std::size_t bytes);
+
 // Schedules every burst on `uart` and closes its input.
 Status schedule_replay(const ReplayPlan& plan, sim::SimUart& uart);
 

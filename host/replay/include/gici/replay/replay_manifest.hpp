@@ -14,17 +14,59 @@
 // Values may be double-quoted. Errors name "replay.yaml:line" and the reason
 // (unknown key, missing value, a second obs, an unknown imu_format, a line
 // that is not "key: value", a missing required key).
+//
+// Fault injection: a "faults:" line opens a list of indented "- kind: {...}"
+// items (flow maps). Times are seconds from the first observation epoch of
+// the recording (`from`/`to`: the window [from, to); `at`: one moment):
+//   faults:
+//     - gnss_outage: {from: 60, to: 90}       # the receiver tracks nothing
+//     - satellite_bias: {sat: G05, metres: 30, from: 60, to: 120}
+//     - uart_garbage: {at: 50, bytes: 200, seed: 7}  # random bytes inserted
+//     - uart_drop: {at: 70, bytes: 100}       # bytes lost from the stream
+//     - pps_loss: {from: 60, to: 120}         # no PPS edges
+//     - clock_step: {at: 100, ns: 50000}      # the board clock steps
+//     - imu_stuck_axis: {die: gyro, axis: z, from: 60, to: 70}  # BMI088 model
+// Errors name "replay.yaml:line", the fault and the key (unknown kind, an
+// unknown or missing key, a value that is not a number, a window that ends
+// before it starts, a bad satellite).
 #pragma once
 
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "gici/core/ids.hpp"
 #include "gici/core/result.hpp"
 
 namespace gici::replay {
 
 enum class ImuLogFormat : std::uint8_t { kNone, kGici, kGins };
+
+enum class FaultKind : std::uint8_t {
+  kGnssOutage,
+  kSatelliteBias,
+  kUartGarbage,
+  kUartDrop,
+  kPpsLoss,
+  kClockStep,
+  kImuStuckAxis,
+};
+[[nodiscard]] std::string_view to_string(FaultKind kind) noexcept;
+
+// One injected fault; times in seconds from the first observation epoch.
+struct ReplayFault {
+  FaultKind kind = FaultKind::kGnssOutage;
+  double from_s = 0.0;       // window start, or the moment (`at`)
+  double to_s = 0.0;         // window end (windowed kinds)
+  SatId sat;                 // satellite_bias
+  double metres = 0.0;       // satellite_bias
+  std::size_t bytes = 0;     // uart_garbage / uart_drop
+  std::uint64_t seed = 1;    // uart_garbage
+  std::int64_t step_ns = 0;  // clock_step
+  bool gyro = false;         // imu_stuck_axis: the die (false: accel)
+  int axis = 0;              // imu_stuck_axis: 0 x, 1 y, 2 z
+  std::size_t line = 0;      // manifest line, for messages
+};
 
 struct ReplaySet {
   std::string dir;
@@ -34,6 +76,7 @@ struct ReplaySet {
   std::string imu;  // "" = no IMU
   ImuLogFormat imu_format = ImuLogFormat::kNone;
   std::string imu_tag;
+  std::vector<ReplayFault> faults;
 };
 
 inline constexpr std::string_view kReplayManifestName = "replay.yaml";

@@ -40,6 +40,18 @@
 
 namespace gici::replay {
 
+// Faults the plan injects (fault-injection replays; see replay_manifest.hpp).
+struct ReplayOutage {
+  GpsTime begin;  // epochs in [begin, end) carry a RANGE log with no observations
+  GpsTime end;
+};
+struct ReplayPseudorangeBias {
+  SatId sat;
+  double metres = 0.0;  // added to every pseudorange of the satellite
+  GpsTime begin;        // in [begin, end)
+  GpsTime end;
+};
+
 struct RinexReplayOptions {
   std::int64_t start_ns = 1'000'000'000;
   std::int64_t latency_ns = 20'000'000;
@@ -57,6 +69,10 @@ struct RinexReplayOptions {
   // with its PPS, and what the firmware's PPS clock model pairs the edges with.
   bool time_logs = false;
   std::int64_t time_log_latency_ns = 10'000'000;
+  // A GNSS outage: the receiver keeps its clock (TIME logs, PPS) but tracks
+  // nothing; its RANGE log has no observations.
+  std::vector<ReplayOutage> outages;
+  std::vector<ReplayPseudorangeBias> biases;
 };
 
 struct RinexReplayStats {
@@ -68,7 +84,9 @@ struct RinexReplayStats {
   std::uint64_t ephemerides_not_encoded = 0;
   std::uint64_t ephemerides_after_end = 0;  // never due before the last epoch
   bool ionutc = false;
-  std::uint64_t time_logs = 0;  // TIME logs sent (RinexReplayOptions::time_logs)
+  std::uint64_t time_logs = 0;       // TIME logs sent (RinexReplayOptions::time_logs)
+  std::uint64_t outage_epochs = 0;   // epochs sent without observations (outages)
+  std::uint64_t biased_signals = 0;  // pseudoranges biased (biases)
   GpsTime first_epoch;
   GpsTime last_epoch;
 };

@@ -100,7 +100,10 @@ class SimBmi088 {
   // Fault injection.
   void set_chip_id(Bmi088Die die, std::uint8_t chip_id);  // what CHIP_ID answers
   void restore_chip_id(Bmi088Die die);
-  void set_stuck_axis(Bmi088Die die, int axis);             // 0..2 holds that axis; -1 releases
+  void set_stuck_axis(Bmi088Die die, int axis);  // 0..2 holds that axis; -1 releases
+  // Holds `axis` (0..2) at its last value for the samples taken in [begin_ns,
+  // end_ns) of board time, released after (one window per die; set up before use).
+  void set_stuck_axis_window(Bmi088Die die, int axis, std::int64_t begin_ns, std::int64_t end_ns);
   void fail_transfers(Bmi088Die die, std::uint32_t count);  // next transfers: Errc::kIo
   void corrupt_transfers(Bmi088Die die, std::uint32_t count, std::uint8_t xor_mask);
   void set_answering(Bmi088Die die, bool answering);  // false: MISO reads 0xFF, writes lost

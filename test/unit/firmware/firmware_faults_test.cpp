@@ -1,0 +1,492 @@
+// Fault injection through the simulated HAL: a replay folder's replay.yaml
+// "faults:" list damages what the receiver, its UART and the PPS input give
+// the firmware, and each scenario states what gici-fw must do about it.
+//
+// What is simulated: gici-sim's default 220 s open-sky car drive (seed 3):
+// real GPS/Galileo/QZSS orbits from the Kamakura navigation file, code noise
+// and multipath, a BMI088-class IMU at 100 Hz with its biases and noise; the
+// antenna 0.4 m ahead of and 1.1 m above the IMU. The faults are the
+// replay's (host/replay): fault times are seconds from the first epoch.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "../../support/gici_test_emulator.hpp"
+#include "gici/core/firmware_config.hpp"
+#include "gici/core/geodesy.hpp"
+#include "gici/core/logging.hpp"
+#include "gici/fw/firmware.hpp"
+#include "gici/replay/replay_manifest.hpp"
+#include "gici/rinex/obs_reader.hpp"
+#include "gici/solution/pos_file.hpp"
+
+namespace gici::fw {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kGiciSim =
+    gici::test::emulator_prefix() + std::string(GICI_BINARY_DIR) + "/tools/sim/gici-sim";
+
+int run_command(const std::string& command) {
+  const int status = std::system((command + " > /dev/null 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+const fs::path& simulated_folder() {
+  static const fs::path dir = [] {
+    const fs::path d =
+        fs::temp_directory_path() / ("gici_fw_faults_" + std::to_string(::getpid()) + "_sim");
+    fs::remove_all(d);
+    EXPECT_EQ(run_command(kGiciSim + " --seed 3 -o " + d.string()), 0) << kGiciSim;
+    return d;
+  }();
+  return dir;
+}
+
+// A folder replaying the simulated files with `faults` (replay.yaml lines).
+fs::path fault_folder(const std::string& name, const std::string& faults) {
+  const fs::path sim = simulated_folder();
+  const fs::path d = sim.parent_path() / (sim.filename().string() + "_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  fs::copy_file(sim / "scenario.yaml", d / "scenario.yaml");  // lever arm, NHC
+  std::ofstream out(d / "replay.yaml");
+  out << "obs: " << (sim / "rover.obs").string() << "\n"
+      << "nav: " << (sim / "nav.rnx").string() << "\n"
+      << "imu: " << (sim / "imu.csv").string() << "\n"
+      << "faults:\n"
+      << faults;
+  return d;
+}
+
+FirmwareConfig folder_config(const fs::path& dir) {
+  FirmwareConfig cfg;
+  cfg.replay.path = dir.string();
+  cfg.threads.receiver.priority = 0;  // tests run with normal scheduling
+  cfg.threads.estimator.priority = 0;
+  cfg.threads.exporter.priority = 0;
+  cfg.threads.imu.priority = 0;
+  cfg.logging.level = log::Level::kError;
+  return cfg;
+}
+
+struct FaultRun {
+  FirmwareReport report;
+  std::vector<EpochSolution> spp;
+  std::vector<NavEpoch> nav;
+};
+
+FaultRun run_to_end(const fs::path& dir) {
+  auto fw = Firmware::create(folder_config(dir), "");
+  EXPECT_TRUE(fw.ok()) << (fw.ok() ? "" : fw.error().message());
+  if (!fw.ok())
+    return {};
+  const Status run = (*fw)->run();
+  EXPECT_TRUE(run.ok()) << (run.ok() ? "" : run.error().message());
+  return {(*fw)->report(), (*fw)->solutions(), (*fw)->navigation()};
+}
+
+const FaultRun& nominal_run() {
+  static const FaultRun run = run_to_end(simulated_folder());
+  return run;
+}
+
+const std::map<std::int64_t, Eigen::Vector3d>& truth() {
+  static const std::map<std::int64_t, Eigen::Vector3d> out = [] {
+    std::map<std::int64_t, Eigen::Vector3d> m;
+    auto file = solution::read_pos_file((simulated_folder() / "truth.pos").string());
+    EXPECT_TRUE(file.ok()) << (file.ok() ? "" : file.error().message());
+    if (file.ok()) {
+      for (const NavSolution& s : file->solutions)
+        m[s.time.ns() / 1'000'000] = s.position_ecef_m;
+    }
+    return m;
+  }();
+  return out;
+}
+
+// Horizontal difference (m) of `p` from the truth at `t` (negative: no truth).
+double horizontal_error_m(GpsTime t, const Eigen::Vector3d& p) {
+  const auto it = truth().find(t.ns() / 1'000'000);
+  if (it == truth().end())
+    return -1.0;
+  const Geodetic g = ecef_to_geodetic(it->second);
+  const Eigen::Vector3d enu = rotation_ecef_to_enu(g) * (p - it->second);
+  return std::hypot(enu.x(), enu.y());
+}
+
+// Seconds of `t` from the first epoch of the run.
+double since_start_s(const FaultRun& r, GpsTime t) {
+  return static_cast<double>((t - r.spp.front().time).ns()) * 1e-9;
+}
+
+double rms(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v)
+    s += x * x;
+  return v.empty() ? 0.0 : std::sqrt(s / static_cast<double>(v.size()));
+}
+
+// Horizontal RMS of the navigating LC epochs in [from_s, to_s).
+double lc_rms_m(const FaultRun& r, double from_s, double to_s) {
+  std::vector<double> h;
+  for (const NavEpoch& e : r.nav) {
+    const double s = since_start_s(r, e.time);
+    if (s >= from_s && s < to_s && e.status == ins::LcStatus::kNavigating)
+      h.push_back(horizontal_error_m(e.time, e.antenna_position_ecef_m));
+  }
+  return rms(h);
+}
+
+// ---------------------------------------------------------------- manifest --
+
+TEST(ReplayFaults, GivenAFaultsListThenEveryKindIsParsedWithItsWindow) {
+  const std::string text =
+      "obs: a.obs\nnav: b.rnx\nfaults:\n"
+      "  - gnss_outage: {from: 60, to: 90}\n"
+      "  - satellite_bias: {sat: G05, metres: 30, from: 60, to: 120.5}\n"
+      "  - uart_garbage: {at: 50, bytes: 200, seed: 7}\n"
+      "  - uart_drop: {at: 70, bytes: 100}   # a comment\n"
+      "  - pps_loss: {from: 100, to: 160}\n"
+      "  - clock_step: {at: 100, ns: -50000}\n"
+      "imu: c.csv\n";
+  auto set = replay::parse_replay_manifest(text, "m", "/d");
+  ASSERT_TRUE(set.ok()) << set.error().message();
+  EXPECT_EQ(set->imu, "/d/c.csv") << "a key after the list ends it";
+  ASSERT_EQ(set->faults.size(), 6u);
+  const auto& f = set->faults;
+  EXPECT_EQ(f[0].kind, replay::FaultKind::kGnssOutage);
+  EXPECT_EQ(f[0].from_s, 60.0);
+  EXPECT_EQ(f[0].to_s, 90.0);
+  EXPECT_EQ(f[0].line, 4u);
+  EXPECT_EQ(f[1].kind, replay::FaultKind::kSatelliteBias);
+  EXPECT_EQ(f[1].sat, (SatId{GnssSystem::kGps, 5}));
+  EXPECT_EQ(f[1].metres, 30.0);
+  EXPECT_EQ(f[1].to_s, 120.5);
+  EXPECT_EQ(f[2].kind, replay::FaultKind::kUartGarbage);
+  EXPECT_EQ(f[2].bytes, 200u);
+  EXPECT_EQ(f[2].seed, 7u);
+  EXPECT_EQ(f[3].kind, replay::FaultKind::kUartDrop);
+  EXPECT_EQ(f[3].from_s, 70.0);
+  EXPECT_EQ(f[4].kind, replay::FaultKind::kPpsLoss);
+  EXPECT_EQ(f[5].kind, replay::FaultKind::kClockStep);
+  EXPECT_EQ(f[5].step_ns, -50000);
+}
+
+TEST(ReplayFaults, GivenABadFaultThenTheErrorNamesTheLineAndTheKey) {
+  struct Case {
+    std::string item;
+    std::string expected;
+  };
+  const std::vector<Case> cases = {
+      {"  - gnss_outage: {from: 60}\n", "m:4: gnss_outage: no 'to'"},
+      {"  - gnss_outage: {from: 90, to: 60}\n", "m:4: gnss_outage: window [90, 60)"},
+      {"  - gnss_outage: {from: 60, to: 9O}\n", "'to' is not a number: '9O'"},
+      {"  - gnss_outage: {from: 1, to: 2, o: 3}\n", "unknown key 'o' (from, to)"},
+      {"  - satellite_bias: {sat: X99, metres: 3, from: 0, to: 1}\n", "sat 'X99'"},
+      {"  - satellite_bias: {sat: G05, from: 0, to: 1}\n", "no 'metres'"},
+      {"  - uart_garbage: {at: 5, bytes: 0}\n", "bytes 0"},
+      {"  - uart_drop: {bytes: 10}\n", "m:4: uart_drop: no 'at'"},
+      {"  - clock_step: {at: 5, ns: 0}\n", "ns 0"},
+      {"  - jam: {at: 5}\n", "m:4: unknown fault 'jam'"},
+      {"  - gnss_outage from 1 to 2\n", "m:4: expected '- kind: {key: value, ...}'"},
+      {"  - gnss_outage: from 1\n", "m:4: gnss_outage: expected a flow map"},
+      {"  gnss_outage: {from: 1, to: 2}\n", "m:4: a fault item starts with '- '"},
+  };
+  for (const Case& c : cases) {
+    auto set = replay::parse_replay_manifest("obs: a\nnav: b\nfaults:\n" + c.item, "m", "");
+    ASSERT_FALSE(set.ok()) << c.item;
+    EXPECT_NE(set.error().message().find(c.expected), std::string::npos)
+        << c.item << " -> " << set.error().message();
+  }
+  auto twice = replay::parse_replay_manifest("obs: a\nnav: b\nfaults:\nfaults:\n", "m", "");
+  ASSERT_FALSE(twice.ok());
+  EXPECT_NE(twice.error().message().find("m:4: a second 'faults' list"), std::string::npos);
+}
+
+// ------------------------------------------------------------- GNSS outage --
+
+// GIVEN the drive WHEN the receiver tracks nothing for 30 s (120..150 s; its
+// clock, TIME logs and PPS go on) THEN the navigation output goes on at
+// every epoch from the IMU alone, flagged dead reckoning, its horizontal
+// error at the end of the outage stays within what the IMU's residual
+// errors allow, and the first GNSS epoch after it brings kNavigating and the
+// nominal accuracy back.
+TEST(FirmwareFaults, GivenA30sGnssOutageThenTheImuCoastsFlaggedAndRecoversAfterIt) {
+  const FaultRun r = run_to_end(fault_folder("outage", "  - gnss_outage: {from: 120, to: 150}\n"));
+  const FaultRun& nominal = nominal_run();
+  ASSERT_FALSE(r.nav.empty());
+  EXPECT_EQ(r.report.replay.outage_epochs, 30u);
+  EXPECT_EQ(r.report.nav.counts.gnss_coasted, 30u) << "every outage epoch timed and coasted";
+  std::size_t in_window = 0, dead_reckoning = 0;
+  double end_error_m = -1.0;
+  double first_back_s = -1.0;
+  for (const NavEpoch& e : r.nav) {
+    const double s = since_start_s(r, e.time);
+    if (s >= 120.0 && s < 150.0) {
+      ++in_window;
+      EXPECT_FALSE(e.gnss_used) << s;
+      // Past gnss_timeout_s (1.5 s) without GNSS: dead reckoning.
+      if (s >= 122.0) {
+        EXPECT_EQ(e.status, ins::LcStatus::kDeadReckoning) << s;
+        dead_reckoning += e.status == ins::LcStatus::kDeadReckoning ? 1 : 0;
+      }
+      end_error_m = horizontal_error_m(e.time, e.antenna_position_ecef_m);
+    } else if (s >= 150.0 && first_back_s < 0 && e.status == ins::LcStatus::kNavigating) {
+      first_back_s = s;
+    }
+  }
+  EXPECT_EQ(in_window, 30u);
+  EXPECT_EQ(dead_reckoning, 28u);
+  // The coupled estimate's accelerometer bias is known to about 0.01 m/s^2
+  // and its tilt to about 1 mrad (0.01 m/s^2 of gravity) after 80 s of
+  // driving: 0.5 * 0.02 m/s^2 * (29 s)^2 = 8.4 m at worst.
+  ASSERT_GE(end_error_m, 0.0);
+  EXPECT_LT(end_error_m, 8.4);
+  EXPECT_GE(first_back_s, 150.0);
+  EXPECT_LE(first_back_s, 151.0) << "kNavigating again at the first GNSS epoch (or the next)";
+  const double after_m = lc_rms_m(r, 160.0, 1e9);
+  const double nominal_after_m = lc_rms_m(nominal, 160.0, 1e9);
+  EXPECT_LT(after_m, nominal_after_m + 0.2) << "10 s after the outage the error is nominal again";
+  std::printf(
+      "GNSS outage 30 s: horizontal error at its end %.2f m; from 160 s horizontal RMS %.3f m "
+      "(nominal %.3f m); kNavigating again at %.0f s\n",
+      end_error_m, after_m, nominal_after_m, first_back_s);
+}
+
+// ---------------------------------------------------------- satellite bias --
+
+// A GPS satellite tracked over the whole window [from_s, to_s) of the drive.
+SatId satellite_tracked_over(double from_s, double to_s) {
+  auto reader = rinex::ObsReader::open((simulated_folder() / "rover.obs").string());
+  EXPECT_TRUE(reader.ok());
+  std::map<std::uint8_t, int> seen;
+  std::map<std::uint8_t, double> cn0_sum;
+  int epochs = 0;
+  auto epoch = std::make_unique<ObsEpoch>();
+  std::optional<GpsTime> first;
+  while (reader.ok()) {
+    auto more = (*reader)->read_epoch(*epoch);
+    if (!more.ok() || !*more)
+      break;
+    if (!first)
+      first = epoch->time;
+    const double s = static_cast<double>((epoch->time - *first).ns()) * 1e-9;
+    if (s < from_s || s >= to_s)
+      continue;
+    ++epochs;
+    for (const SatObs& sat : epoch->view()) {
+      if (sat.sat.system != GnssSystem::kGps || sat.num_signals == 0)
+        continue;
+      ++seen[sat.sat.prn];
+      cn0_sum[sat.sat.prn] += sat.signals[0].cn0_dbhz;
+    }
+  }
+  // Of those tracked throughout, the strongest (high in the sky: above the
+  // SPP's 15 degree mask).
+  std::optional<SatId> best;
+  double best_cn0 = 0.0;
+  for (const auto& [prn, n] : seen) {
+    if (n == epochs && cn0_sum[prn] / n > best_cn0) {
+      best = SatId{GnssSystem::kGps, prn};
+      best_cn0 = cn0_sum[prn] / n;
+    }
+  }
+  EXPECT_TRUE(best.has_value()) << "no GPS satellite over the whole window";
+  return best.value_or(SatId{GnssSystem::kGps, 1});
+}
+
+// GIVEN the drive WHEN one GPS satellite's pseudoranges are 30 m off for
+// 120 s (60..180 s) THEN the SPP's chi-square test excludes that satellite
+// at (nearly) every epoch of the window, the SPP and LC errors stay near the
+// nominal ones, and the exclusion counter rises by about the window's epochs.
+TEST(FirmwareFaults, GivenA30mSatelliteBiasThenTheSppExcludesThatSatellite) {
+  const SatId sat = satellite_tracked_over(60.0, 180.0);
+  const std::string name = fmt::format("{}", sat);
+  const FaultRun r = run_to_end(fault_folder(
+      "bias", "  - satellite_bias: {sat: " + name + ", metres: 30, from: 60, to: 180}\n"));
+  const FaultRun& nominal = nominal_run();
+  ASSERT_EQ(r.spp.size(), nominal.spp.size());
+  EXPECT_GT(r.report.replay.biased_signals, 120u);
+  std::size_t window = 0, excluded_sat = 0;
+  std::vector<double> spp_h, nominal_h;
+  for (std::size_t i = 0; i < r.spp.size(); ++i) {
+    const double s = since_start_s(r, r.spp[i].time);
+    if (s < 60.0 || s >= 180.0)
+      continue;
+    ++window;
+    if (r.spp[i].num_excluded > 0 && r.spp[i].first_excluded == sat)
+      ++excluded_sat;
+    if (r.spp[i].status == gnss::SppStatus::kOk)
+      spp_h.push_back(horizontal_error_m(r.spp[i].time, r.spp[i].position_ecef_m));
+    if (nominal.spp[i].status == gnss::SppStatus::kOk)
+      nominal_h.push_back(horizontal_error_m(nominal.spp[i].time, nominal.spp[i].position_ecef_m));
+  }
+  EXPECT_EQ(window, 120u);
+  EXPECT_GE(excluded_sat, 114u) << "the biased satellite excluded at >= 95 % of the epochs";
+  EXPECT_GE(r.report.spp.satellites_excluded, nominal.report.spp.satellites_excluded + 114);
+  const double spp_rms = rms(spp_h), nominal_rms = rms(nominal_h);
+  EXPECT_EQ(spp_h.size(), nominal_h.size()) << "no epoch lost to the bias";
+  EXPECT_LT(spp_rms, 1.25 * nominal_rms) << "one satellite fewer, not a 30 m error";
+  const double lc = lc_rms_m(r, 60.0, 180.0), lc_nominal = lc_rms_m(nominal, 60.0, 180.0);
+  EXPECT_LT(lc, 1.25 * lc_nominal);
+  std::printf(
+      "satellite bias 30 m on %s: excluded at %zu of %zu epochs; SPP horizontal RMS %.3f m "
+      "(nominal %.3f m), LC %.3f m (nominal %.3f m)\n",
+      name.c_str(), excluded_sat, window, spp_rms, nominal_rms, lc, lc_nominal);
+}
+
+// ------------------------------------------------------ UART garbage / drop --
+
+// GIVEN the drive WHEN 300 random bytes land in the receiver stream at 100 s
+// and 500 bytes are lost at 140 s THEN the framer counts the damage (CRC
+// failures, garbage, resyncs), only the epochs around the damage are lost
+// (at most two per site), and the navigation goes on to the end.
+TEST(FirmwareFaults, GivenUartGarbageAndDropsThenTheFramerCountsThemAndOnlyNearbyEpochsAreLost) {
+  const FaultRun r = run_to_end(fault_folder("uart",
+                                             "  - uart_garbage: {at: 100, bytes: 300, seed: 7}\n"
+                                             "  - uart_drop: {at: 140, bytes: 500}\n"));
+  const FaultRun& nominal = nominal_run();
+  EXPECT_EQ(r.report.replay.garbage_bytes, 300u);
+  EXPECT_EQ(r.report.replay.dropped_bytes, 500u);
+  const auto& fr = r.report.framer;
+  const auto& fn = nominal.report.framer;
+  EXPECT_EQ(fn.dropped_bytes(), 0u) << "the nominal stream is clean";
+  EXPECT_GE(fr.crc_mismatch.events + fr.length_over_limit.events + fr.truncated.events +
+                fr.header_length_invalid.events,
+            2u)
+      << "each damage site breaks at least one frame";
+  EXPECT_GE(fr.dropped_bytes(), 300u) << "the garbage at least is dropped, and counted";
+  // Which epochs were lost: every one is within 2 s of a damage site.
+  std::map<std::int64_t, bool> have;
+  for (const EpochSolution& e : r.spp)
+    have[e.time.ns()] = true;
+  std::size_t lost = 0;
+  for (const EpochSolution& e : nominal.spp) {
+    if (have.count(e.time.ns()) != 0)
+      continue;
+    ++lost;
+    const double s = since_start_s(nominal, e.time);
+    EXPECT_TRUE(std::abs(s - 100.0) <= 2.0 || std::abs(s - 140.0) <= 2.0) << "lost epoch " << s;
+  }
+  EXPECT_GE(lost, 1u) << "500 bytes lost take (part of) an epoch's RANGE log";
+  EXPECT_LE(lost, 4u);
+  EXPECT_EQ(r.report.nav.lc_status, "navigating");
+  const double lc = lc_rms_m(r, 0.0, 1e9), lc_nominal = lc_rms_m(nominal, 0.0, 1e9);
+  EXPECT_LT(lc, lc_nominal + 0.05);
+  std::printf(
+      "UART: 300 garbage + 500 dropped bytes: framer dropped %llu bytes (CRC mismatches %llu, "
+      "garbage runs %llu), %zu SPP epochs lost; LC horizontal RMS %.3f m (nominal %.3f m)\n",
+      static_cast<unsigned long long>(fr.dropped_bytes()),
+      static_cast<unsigned long long>(fr.crc_mismatch.events),
+      static_cast<unsigned long long>(fr.garbage.events), lost, lc, lc_nominal);
+}
+
+// ---------------------------------------------------------------- PPS loss --
+
+// Board time the replay maps GPS time `t` to (first epoch -> 1 s).
+std::int64_t replay_board_ns(const FaultRun& r, GpsTime t) {
+  return (t - r.spp.front().time).ns() + 1'000'000'000;
+}
+
+// GIVEN the drive WHEN the PPS input is silent for 60 s (100..160 s) THEN the
+// clock model holds over (quality kHoldover from 3 s without an edge), the
+// epochs keep their board times within a bound that grows with the
+// holdover, and the first edge after the loss locks it again.
+TEST(FirmwareFaults, GivenA60sPpsLossThenTheClockHoldsOverAndLocksAgain) {
+  const FaultRun r = run_to_end(fault_folder("pps", "  - pps_loss: {from: 100, to: 160}\n"));
+  ASSERT_FALSE(r.nav.empty());
+  const NavReport& n = r.report.nav;
+  EXPECT_GE(n.clock.missed_seconds, 59u);
+  EXPECT_EQ(n.clock_quality, "locked");
+  std::size_t holdover = 0;
+  double worst_ns = 0.0, sigma_end_ns = 0.0, relocked_s = -1.0;
+  for (const NavEpoch& e : r.nav) {
+    const double s = since_start_s(r, e.time);
+    const double err = std::abs(static_cast<double>(e.board_ns - replay_board_ns(r, e.time)));
+    if (s >= 103.0 && s < 160.0) {
+      EXPECT_EQ(e.time_quality, timing::ClockQuality::kHoldover) << s;
+      holdover += e.time_quality == timing::ClockQuality::kHoldover ? 1 : 0;
+      worst_ns = std::max(worst_ns, err);
+      sigma_end_ns = e.time_sigma_ns;
+      EXPECT_LT(err, 3.0 * e.time_sigma_ns + 100.0) << "within the model's own sigma at " << s;
+    } else if (s >= 160.0 && relocked_s < 0 && e.time_quality == timing::ClockQuality::kLocked) {
+      relocked_s = s;
+    }
+    if (s >= 165.0) {
+      EXPECT_LT(err, 100.0) << s;
+    }
+  }
+  EXPECT_GE(holdover, 56u);
+  EXPECT_LT(worst_ns, 1000.0);
+  EXPECT_GE(relocked_s, 160.0);
+  EXPECT_LE(relocked_s, 162.0);
+  EXPECT_EQ(r.report.nav.lc_status, "navigating");
+  std::printf(
+      "PPS loss 60 s: holdover at %zu epochs, worst board-time error %.0f ns (sigma at the end "
+      "%.0f ns), locked again at %.0f s\n",
+      holdover, worst_ns, sigma_end_ns, relocked_s);
+}
+
+// -------------------------------------------------------------- clock step --
+
+// GIVEN the drive WHEN the board clock as the PPS edges see it steps by
+// 50 us at 100 s THEN the clock model refuses the first stepped edges
+// (step_edges, 3), then detects and counts one step, re-initialises on the
+// stepped mapping, locks again, and maps every later epoch with the step.
+TEST(FirmwareFaults, GivenABoardClockStepThenItIsDetectedCountedAndTheClockRelocks) {
+  const FaultRun r = run_to_end(fault_folder("step", "  - clock_step: {at: 100, ns: 50000}\n"));
+  ASSERT_FALSE(r.nav.empty());
+  const NavReport& n = r.report.nav;
+  EXPECT_EQ(n.clock.steps_detected, 1u);
+  EXPECT_EQ(nominal_run().report.nav.clock.steps_detected, 0u);
+  EXPECT_EQ(n.clock_quality, "locked");
+  double stepped_s = -1.0, relocked_s = -1.0;
+  for (const NavEpoch& e : r.nav) {
+    const double s = since_start_s(r, e.time);
+    const double err = static_cast<double>(e.board_ns - replay_board_ns(r, e.time));
+    if (stepped_s < 0 && std::abs(err - 50'000.0) < 100.0)
+      stepped_s = s;
+    if (stepped_s < 0) {
+      EXPECT_LT(std::abs(err), 100.0) << "the old mapping until the step is confirmed, at " << s;
+      continue;
+    }
+    EXPECT_LT(std::abs(err - 50'000.0), 100.0) << "mapped with the step at " << s;
+    if (relocked_s < 0 && e.time_quality == timing::ClockQuality::kLocked)
+      relocked_s = s;
+    if (relocked_s < 0) {
+      EXPECT_NE(e.time_quality, timing::ClockQuality::kLocked) << s;
+    }
+  }
+  // Confirmed by the third stepped edge (102 s), converged again after
+  // lock_edges (10) accepted edges: the epochs in between have no fine time
+  // and are left out of the estimator (counted).
+  EXPECT_GE(stepped_s, 103.0);
+  EXPECT_LE(stepped_s, 114.0);
+  EXPECT_GE(relocked_s, stepped_s);
+  EXPECT_LE(relocked_s, 114.0);
+  const std::uint64_t untimed =
+      n.counts.gnss_without_time - nominal_run().report.nav.counts.gnss_without_time;
+  EXPECT_GE(untimed, 1u);
+  EXPECT_LE(untimed, 14u);
+  EXPECT_EQ(r.report.nav.lc_status, "navigating");
+  std::printf(
+      "clock step 50 us at 100 s: %llu step detected, %llu epochs without fine time, stepped "
+      "mapping from %.0f s, locked at %.0f s\n",
+      static_cast<unsigned long long>(n.clock.steps_detected),
+      static_cast<unsigned long long>(untimed), stepped_s, relocked_s);
+}
+
+}  // namespace
+}  // namespace gici::fw
