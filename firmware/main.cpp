@@ -5,6 +5,11 @@
 //   gici-fw --replay FILE --speed 1      hardware-in-loop replay of an OEM4 capture in real time
 //   gici-fw --replay DIR                 replay of a recording folder (RINEX obs + nav as the
 //                                        receiver's OEM4 stream, an IMU log through the BMI088)
+//   gici-fw --replay DIR --record F --nmea F --can F
+//                                        ... and what the IMU-rate export sent: the record
+//                                        UART's bytes, the NMEA text, the CAN frames (candump)
+//   gici-fw ... --profile OUT.json       run figures: latency and solve-time histograms, ring
+//                                        high-water marks, CPU time per thread, drops
 //   gici-fw --print-config               the effective configuration as YAML
 //
 // Exit status: 0 after a normal end or a stop by SIGINT/SIGTERM, 1 when the run
@@ -25,6 +30,7 @@
 #include "gici/core/firmware_config.hpp"
 #include "gici/core/logging.hpp"
 #include "gici/fw/firmware.hpp"
+#include "gici/fw/profile.hpp"
 
 namespace {
 
@@ -36,6 +42,8 @@ struct Options {
   std::optional<std::string> hal;
   std::optional<std::string> replay;
   std::optional<std::string> speed;
+  gici::fw::ExportFiles files;
+  std::string profile;
   bool print_config = false;
 };
 
@@ -145,6 +153,20 @@ int main(int argc, char** argv) {
                  "default: the bundled sample");
   app.add_option("--speed", o.speed,
                  "sim: replay speed, 'max' or a real-time factor (1 = real time)");
+  app.add_option("--record", o.files.record,
+                 "sim, replay folder with an IMU log: write the binary navigation records the "
+                 "record UART (export_uart) sent to this file, byte for byte");
+  app.add_option("--nmea", o.files.nmea,
+                 "sim, replay folder with an IMU log: write the NMEA text (GGA, RMC, HDT) the "
+                 "NMEA UART (nmea_uart) sent to this file");
+  app.add_option("--can", o.files.can,
+                 "sim, replay folder with an IMU log: write the CAN frames sent on the bus "
+                 "(can0) to this file as a candump log, '(seconds.micro) can0 300#...' in board "
+                 "time");
+  app.add_option("--profile", o.profile,
+                 "write run figures to this JSON file at the end: export latency and GNSS/INS "
+                 "solve-time histograms, ring capacities and high-water marks, CPU time per "
+                 "thread, drops by cause (tools/profile-report turns it into PNGs)");
   app.add_flag("--print-config", o.print_config, "print the effective configuration and exit");
   app.set_version_flag("--version", "gici-fw 0.1.0");
   try {
@@ -186,10 +208,32 @@ int main(int argc, char** argv) {
                    firmware.error().message().data());
       return kExitFailure;
     }
+    const bool wants_files =
+        !o.files.record.empty() || !o.files.nmea.empty() || !o.files.can.empty();
+    if (wants_files && !(*firmware)->has_export_outputs()) {
+      gici::log::shutdown();
+      return usage_error(
+          "--record/--nmea/--can: this run has no IMU-rate export (it needs the simulated HAL "
+          "and a replay folder with an IMU log)");
+    }
     signals.attach(firmware->get());
     const gici::Status run = (*firmware)->run();
     signals.detach();
     gici::log::shutdown();
+    if (const gici::Status written = (*firmware)->write_export_files(o.files); !written.ok()) {
+      std::fprintf(stderr, "gici-fw: error: %.*s\n",
+                   static_cast<int>(written.error().message().size()),
+                   written.error().message().data());
+      exit_code = kExitFailure;
+    }
+    if (!o.profile.empty()) {
+      if (const gici::Status p = gici::fw::write_profile_json((*firmware)->report(), o.profile);
+          !p.ok()) {
+        std::fprintf(stderr, "gici-fw: error: %.*s\n", static_cast<int>(p.error().message().size()),
+                     p.error().message().data());
+        exit_code = kExitFailure;
+      }
+    }
     std::fputs(gici::fw::format_report((*firmware)->report()).c_str(), stdout);
     std::fflush(stdout);
     if (!run.ok()) {

@@ -50,3 +50,13 @@ if(GICI_REALDATA_SOURCES AND "realdata" IN_LIST GICI_TEST_ROOMS)
   # The gici-pos command-line tests run the real binary.
   add_dependencies(gici_realdata_tests gici-pos gici-sim)
 endif()
+
+# gici-fw --profile and tools/profile-report (python3 + matplotlib from Debian).
+if("tools" IN_LIST GICI_TEST_ROOMS AND TARGET gici-fw AND TARGET gici-sim)
+  add_test(NAME tools.profile_report
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/profile_report_test.py
+                   $<TARGET_FILE:gici-sim> $<TARGET_FILE:gici-fw>
+                   ${CMAKE_SOURCE_DIR}/tools/profile-report
+                   ${CMAKE_CURRENT_BINARY_DIR}/profile_report_test ${CMAKE_CROSSCOMPILING_EMULATOR})
+  set_tests_properties(tools.profile_report PROPERTIES LABELS tools TIMEOUT 600)
+endif()

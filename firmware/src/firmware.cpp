@@ -1,11 +1,16 @@
 #include "gici/fw/firmware.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cerrno>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <utility>
 
 #include <filesystem>
+#include <iterator>
 #include <limits>
 #include <optional>
 #include <system_error>
@@ -473,6 +478,7 @@ Status Firmware::open_navigation(sim::SimBackend& backend, const std::string& di
   // estimator's wall-time budget applies as well.
   if (lockstep_)
     nav.lc.max_solver_time_s = kLockstepSolveTimeS;
+  report_.nav.solve_budget_s = nav.lc.max_solver_time_s;
   for (int k = 0; k < 3; ++k)
     report_.nav.lever_arm_m[static_cast<std::size_t>(k)] = nav.lc.lever_arm_body_m[k];
   report_.nav.non_holonomic = nav.lc.non_holonomic;
@@ -521,8 +527,10 @@ Status Firmware::open_navigation(sim::SimBackend& backend, const std::string& di
   for (int k = 0; k < 3; ++k)
     exp.output_lever_arm_body_m[static_cast<std::size_t>(k)] = nav.lc.lever_arm_body_m[k];
   export_ring_ = std::make_unique<SpscRing<ImuSample>>(config_.rings.imu_samples);
+  ExportSinks sinks;
+  GICI_RETURN_IF_ERROR(open_export_sinks(backend, exp, &sinks));
   auto stage_export = ExportStage::create(exp, *export_ring_, export_ready_, nullptr,
-                                          nav_->handover(), backend.clock(), ExportSinks{});
+                                          nav_->handover(), backend.clock(), sinks);
   if (!stage_export.ok())
     return stage_export.error().with_context("export");
   export_ = std::move(*stage_export);
@@ -530,6 +538,156 @@ Status Firmware::open_navigation(sim::SimBackend& backend, const std::string& di
     imu_reader_->set_export(export_ring_.get(), &export_ready_);
   report_.nav.present = true;
   report_.nav.lockstep = lockstep_;
+  return Status::success();
+}
+
+// The export's devices in a simulated run: the record and NMEA UARTs and the
+// CAN bus of the board description, each keeping what it is sent in a store
+// sized here for the whole recording (so a sink write never allocates);
+// write_export_files() puts it into files after the run.
+Status Firmware::open_export_sinks(sim::SimBackend& backend, const ExportConfig& exp,
+                                   ExportSinks* sinks) {
+  constexpr std::size_t kMaxUartBytes = std::size_t{1} << 30;
+  constexpr std::size_t kMaxCanFrames = std::size_t{1} << 24;
+  const double span_s = static_cast<double>(report_.imu.end_ns - report_.imu.begin_ns) * 1e-9 + 1.0;
+  const double odr_hz = replay::model_config_for(*imu_recording_).gyro_odr_hz;
+  const auto at_rate = [span_s](double rate_hz) {
+    return static_cast<std::size_t>(std::ceil(std::max(span_s, 0.0) * rate_hz * 1.02)) + 64;
+  };
+  const std::size_t record_bytes =
+      std::min(at_rate(odr_hz) * nav_export::kRecordBytes, kMaxUartBytes);
+  const std::size_t nmea_bytes = std::min(at_rate(exp.nmea_rate_hz) * 3 * 84, kMaxUartBytes);
+  const std::size_t can_frames =
+      std::min(at_rate(exp.can_rate_hz) * nav_export::kNavCanFrameCount, kMaxCanFrames);
+
+  const auto open_uart =
+      [&](const std::string& name, std::size_t capacity, std::shared_ptr<sim::SimUart>* device,
+          std::unique_ptr<hal::Uart>* handle, ExportOutputReport* out) -> Status {
+    auto added = backend.add_uart(name);
+    if (!added.ok())
+      return added.error().with_context("export");
+    GICI_RETURN_IF_ERROR((*added)->reserve_transmit(capacity));
+    auto opened = backend.open_uart(name);
+    if (!opened.ok())
+      return opened.error().with_context("export");
+    *device = std::move(*added);
+    *handle = std::move(*opened);
+    out->device = hal::describe(**backend.board().find(name));
+    out->capacity = capacity;
+    return Status::success();
+  };
+  GICI_RETURN_IF_ERROR(open_uart(exp.record_sink, record_bytes, &record_device_, &record_uart_,
+                                 &report_.nav.record_out));
+  GICI_RETURN_IF_ERROR(
+      open_uart(exp.nmea_sink, nmea_bytes, &nmea_device_, &nmea_uart_, &report_.nav.nmea_out));
+  // Lockstep: the export of a sample runs at that sample's board time (the
+  // simulated clock itself may already be further on, by how the threads
+  // ran), so the bus stamps its frames from a clock the export steps to each
+  // sample; the CAN log then repeats exactly. Real time: the board clock.
+  if (lockstep_) {
+    auto entry = backend.board().can(exp.can_sink);
+    if (!entry.ok())
+      return entry.error().with_context("export");
+    export_clock_ = std::make_unique<sim::SimClock>(sim::ClockMode::kStepped, 0);
+    can_device_ = std::make_shared<sim::SimCanBus>(exp.can_sink, *export_clock_);
+  } else {
+    auto bus = backend.add_can(exp.can_sink);
+    if (!bus.ok())
+      return bus.error().with_context("export");
+    can_device_ = std::move(*bus);
+  }
+  GICI_RETURN_IF_ERROR(can_device_->capture(can_frames));
+  can_bus_ = can_device_->open_endpoint();
+  report_.nav.can_out.device = hal::describe(**backend.board().find(exp.can_sink));
+  report_.nav.can_out.capacity = can_frames;
+  *sinks = ExportSinks{record_uart_.get(), nmea_uart_.get(), can_bus_.get()};
+  return Status::success();
+}
+
+bool Firmware::has_export_outputs() const noexcept {
+  return export_ != nullptr && record_device_ && nmea_device_ && can_device_;
+}
+
+namespace {
+
+Status write_whole_file(const std::string& path, std::string_view what,
+                        std::span<const std::uint8_t> bytes) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (f == nullptr)
+    return make_error(Errc::kIo, "{} {}: cannot open for writing: {}", what, path,
+                      std::strerror(errno));
+  const std::size_t n = bytes.empty() ? 0 : std::fwrite(bytes.data(), 1, bytes.size(), f);
+  const bool flushed = std::fflush(f) == 0;
+  const int err = errno;
+  const bool closed = std::fclose(f) == 0;
+  if (n != bytes.size() || !flushed || !closed)
+    return make_error(Errc::kIo, "{} {}: write failed: {}", what, path, std::strerror(err));
+  return Status::success();
+}
+
+// One frame as a candump log line: "(seconds.micro) can0 300#0102..."
+void append_candump_line(std::string& out, std::string_view interface_name,
+                         const hal::CanFrame& f) {
+  const std::int64_t us = f.t_ns / 1000;
+  fmt::format_to(std::back_inserter(out), "({}.{:06}) {} ", us / 1'000'000, us % 1'000'000,
+                 interface_name);
+  if (f.extended)
+    fmt::format_to(std::back_inserter(out), "{:08X}#", f.id);
+  else
+    fmt::format_to(std::back_inserter(out), "{:03X}#", f.id);
+  if (f.remote) {
+    out += 'R';
+  } else {
+    for (std::size_t i = 0; i < f.dlc && i < f.data.size(); ++i)
+      fmt::format_to(std::back_inserter(out), "{:02X}", f.data[i]);
+  }
+  out += '\n';
+}
+
+}  // namespace
+
+Status Firmware::write_export_files(const ExportFiles& files) {
+  if (files.record.empty() && files.nmea.empty() && files.can.empty())
+    return Status::success();
+  if (!has_export_outputs()) {
+    return make_error(Errc::kUnsupported,
+                      "--record/--nmea/--can: this run has no IMU-rate export (it needs the "
+                      "simulated HAL and a replay folder with an IMU log)");
+  }
+  NavReport& n = report_.nav;
+  if (!files.record.empty()) {
+    const std::vector<std::uint8_t> bytes = record_device_->written();
+    GICI_RETURN_IF_ERROR(write_whole_file(files.record, "--record", bytes));
+    n.record_out.file = files.record;
+    n.record_out.file_bytes = bytes.size();
+    n.record_out.file_items = bytes.size() / nav_export::kRecordBytes;
+  }
+  if (!files.nmea.empty()) {
+    const std::vector<std::uint8_t> bytes = nmea_device_->written();
+    GICI_RETURN_IF_ERROR(write_whole_file(files.nmea, "--nmea", bytes));
+    n.nmea_out.file = files.nmea;
+    n.nmea_out.file_bytes = bytes.size();
+    const std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+    std::uint64_t groups = 0;
+    for (std::size_t at = text.find("HDT,"); at != std::string_view::npos;
+         at = text.find("HDT,", at + 4))
+      ++groups;
+    n.nmea_out.file_items = groups;
+  }
+  if (!files.can.empty()) {
+    const std::vector<hal::CanFrame> frames = can_device_->captured();
+    auto entry = backend_->board().can(export_->config().can_sink);
+    const std::string interface_name = entry.ok() ? (*entry)->interface_name : "can";
+    std::string text;
+    text.reserve(frames.size() * 40);
+    for (const hal::CanFrame& f : frames)
+      append_candump_line(text, interface_name, f);
+    const auto* data = reinterpret_cast<const std::uint8_t*>(text.data());
+    GICI_RETURN_IF_ERROR(write_whole_file(files.can, "--can", {data, text.size()}));
+    n.can_out.file = files.can;
+    n.can_out.file_bytes = text.size();
+    n.can_out.file_items = frames.size();
+  }
   return Status::success();
 }
 
@@ -644,8 +802,11 @@ void Firmware::on_imu_sample(const ImuSample& sample) {
   export_->set_gps_minus_board_ns(timed ? gps.gps.ns() - sample.t.ns() : ExportStage::kNoGpsTime);
   // Lockstep: the export runs here, in order, so its output repeats exactly.
   // Real time: the IMU thread feeds the export thread itself (set_export).
-  if (lockstep_ && export_ring_->try_push(sample))
+  if (lockstep_ && export_ring_->try_push(sample)) {
+    if (export_clock_)
+      (void)export_clock_->advance_to(sample.t.ns());  // (a sample out of order keeps the time)
     export_->drain();
+  }
 }
 
 // Merges the rings (see merge_horizon), sleeping on data_ready while nothing
@@ -864,6 +1025,27 @@ void Firmware::collect_report(double wall_seconds) {
       n.latency = export_->latency();
       n.export_ring_overflow = export_ring_->overflow_count();
     }
+    n.pps_ring_capacity = pps_ring_->capacity();
+    n.pps_ring_pushed = pps_ring_->pushed_count();
+    n.pps_ring_high_water = pps_ring_->high_water();
+    if (export_ring_) {
+      n.export_ring_capacity = export_ring_->capacity();
+      n.export_ring_pushed = export_ring_->pushed_count();
+      n.export_ring_high_water = export_ring_->high_water();
+    }
+    if (record_device_)
+      n.record_out.lost = record_device_->transmit_dropped();
+    if (nmea_device_)
+      n.nmea_out.lost = nmea_device_->transmit_dropped();
+    if (can_device_)
+      n.can_out.lost = can_device_->capture_dropped();
+  }
+  report_.thread_cpu.clear();
+  for (const ThreadSetup* t :
+       {&receiver_thread_, &estimator_thread_, &imu_thread_, &pps_thread_, &export_thread_}) {
+    const std::int64_t cpu_ns = t->cpu_ns.load();
+    if (cpu_ns >= 0)
+      report_.thread_cpu.push_back({t->name, static_cast<double>(cpu_ns) * 1e-9});
   }
   report_.receiver_realtime = receiver_thread_.realtime_applied.load();
   report_.estimator_realtime = estimator_thread_.realtime_applied.load();

@@ -100,6 +100,7 @@ void NavStage::on_spp_solution(const gnss::SppSolution& solution) noexcept {
           .count();
   counts_.add_gnss_ns_total += ns;
   counts_.add_gnss_ns_max = std::max(counts_.add_gnss_ns_max, ns);
+  counts_.add_gnss_time.add(ns);
   if (!added.ok()) {
     ++counts_.gnss_refused;
     return;

@@ -2,6 +2,7 @@
 
 #include <iterator>
 #include <string>
+#include <string_view>
 
 #include "gici/drivers/tersus/oem4_message_ids.hpp"
 #include "gici/estimator/gnss/spp.hpp"
@@ -125,6 +126,23 @@ void append_nav(Appender& put, const NavReport& n) {
   const ExportCounters& e = n.exported;
   put("    IMU-rate export: {} samples, {} without a state yet, {} records, {} refused, {} stale\n",
       e.samples, e.no_state, e.records, e.samples_refused, e.stale_samples);
+  put("      {} NMEA groups (GGA+RMC+HDT, {} skipped without GPS time), {} CAN frames; errors: "
+      "{} encode, sink {} record / {} NMEA / {} CAN\n",
+      e.nmea_batches, e.nmea_skipped, e.can_frames, e.encode_errors, e.record_sink_errors,
+      e.nmea_sink_errors, e.can_sink_errors);
+}
+
+void append_output(Appender& put, std::string_view what, std::string_view unit, std::uint64_t sent,
+                   const ExportOutputReport& o) {
+  if (o.device.empty())
+    return;
+  put("    {}: {} {} sent to {}", what, sent, unit, o.device);
+  if (o.lost > 0)
+    put(" ({} {} past the simulated device's store of {} lost)", o.lost,
+        unit == "frames" ? "frames" : "bytes", o.capacity);
+  if (!o.file.empty())
+    put("; file {}: {} {}, {} bytes", o.file, o.file_items, unit, o.file_bytes);
+  put("\n");
 }
 
 }  // namespace
@@ -233,6 +251,13 @@ std::string format_report(const FirmwareReport& r) {
           h.count(), h.mean_ns() * 1e-3, h.quantile_upper_us(0.5), h.quantile_upper_us(0.99),
           static_cast<double>(h.max_ns()) * 1e-3, r.nav.export_ring_overflow,
           r.nav.pps_ring_overflow);
+    }
+    const ExportOutputReport& ro = r.nav.record_out;
+    if (!ro.device.empty() || !r.nav.nmea_out.device.empty() || !r.nav.can_out.device.empty()) {
+      put("  export outputs:\n");
+      append_output(put, "navigation records", "records", r.nav.exported.records, ro);
+      append_output(put, "NMEA", "groups", r.nav.exported.nmea_batches, r.nav.nmea_out);
+      append_output(put, "CAN", "frames", r.nav.exported.can_frames, r.nav.can_out);
     }
     const NavStageCounts& c = r.nav.counts;
     if (c.gnss_fed > 0) {

@@ -3,6 +3,7 @@
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
+#include <time.h>
 
 #include <cerrno>
 #include <cstring>
@@ -58,6 +59,9 @@ std::thread start_thread(ThreadSetup& setup, std::function<void()> body) {
     setup.realtime_applied.store(apply_priority(setup));
     setup.started.store(true);
     body();
+    timespec cpu{};
+    if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &cpu) == 0)
+      setup.cpu_ns.store(static_cast<std::int64_t>(cpu.tv_sec) * 1'000'000'000 + cpu.tv_nsec);
   });
 }
 

@@ -174,6 +174,8 @@ BoardDescription gici_board() {
   (void)board.add("camera", CameraConfig{"/dev/video0", 752, 480, 4});
   (void)board.add("camera_i2c", I2cConfig{"/dev/i2c-1", 0x48});
   (void)board.add("gnss_uart", UartConfig{"/dev/ttyS1", 460'800});
+  (void)board.add("export_uart", UartConfig{"/dev/ttyS2", 921'600});
+  (void)board.add("nmea_uart", UartConfig{"/dev/ttyS3", 115'200});
   (void)board.add("pps", PpsConfig{"/dev/pps0"});
   (void)board.add("can", CanConfig{"can0"});
   return board;

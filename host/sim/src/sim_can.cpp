@@ -21,6 +21,9 @@ struct SimCanBus::State {
   std::vector<Endpoint*> endpoints;
   std::uint64_t sent = 0;
   std::uint64_t dropped = 0;
+  bool capturing = false;
+  std::vector<hal::CanFrame> captured;  // reserved by capture(); guarded by mutex
+  std::uint64_t capture_dropped = 0;
   std::atomic<std::uint64_t> generation{0};
 };
 
@@ -78,6 +81,12 @@ Status Endpoint::send(const hal::CanFrame& frame) {
     for (Endpoint* ep : state_->endpoints) {
       if (ep != this && !ep->enqueue_locked(stamped))
         ++state_->dropped;
+    }
+    if (state_->capturing) {
+      if (state_->captured.size() < state_->captured.capacity())
+        state_->captured.push_back(stamped);
+      else
+        ++state_->capture_dropped;
     }
     ++state_->sent;
   }
@@ -137,6 +146,28 @@ std::uint64_t SimCanBus::frames_sent() const {
 std::uint64_t SimCanBus::frames_dropped() const {
   std::lock_guard lock(state_->mutex);
   return state_->dropped;
+}
+
+Status SimCanBus::capture(std::size_t capacity_frames) {
+  constexpr std::size_t kMaxFrames = std::size_t{1} << 24;
+  if (capacity_frames < 1 || capacity_frames > kMaxFrames) {
+    return make_error(Errc::kInvalidArgument, "{}: capture of {} frames is outside 1..{}",
+                      state_->name, capacity_frames, kMaxFrames);
+  }
+  std::lock_guard lock(state_->mutex);
+  state_->captured.reserve(capacity_frames);
+  state_->capturing = true;
+  return Status::success();
+}
+
+std::vector<hal::CanFrame> SimCanBus::captured() const {
+  std::lock_guard lock(state_->mutex);
+  return state_->captured;
+}
+
+std::uint64_t SimCanBus::capture_dropped() const {
+  std::lock_guard lock(state_->mutex);
+  return state_->capture_dropped;
 }
 
 }  // namespace gici::sim

@@ -177,9 +177,34 @@ Result<hal::UartRead> SimUart::read(std::span<std::uint8_t> buf, std::int64_t ti
   }
 }
 
+Status SimUart::reserve_transmit(std::size_t capacity_bytes) {
+  constexpr std::size_t kMaxBytes = std::size_t{1} << 30;
+  if (capacity_bytes < 1 || capacity_bytes > kMaxBytes) {
+    return make_error(Errc::kInvalidArgument, "{}: transmit store of {} bytes is outside 1..{}",
+                      name_, capacity_bytes, kMaxBytes);
+  }
+  std::lock_guard lock(mutex_);
+  written_.reserve(std::max(capacity_bytes, written_.size()));
+  transmit_capacity_ = std::max(capacity_bytes, written_.size());
+  return Status::success();
+}
+
+std::uint64_t SimUart::transmit_dropped() const {
+  std::lock_guard lock(mutex_);
+  return transmit_dropped_;
+}
+
 Status SimUart::write(std::span<const std::uint8_t> data) {
   std::lock_guard lock(mutex_);
-  written_.insert(written_.end(), data.begin(), data.end());
+  std::size_t n = data.size();
+  if (transmit_capacity_ > 0)
+    n = std::min(n, transmit_capacity_ - written_.size());
+  written_.insert(written_.end(), data.begin(), data.begin() + static_cast<std::ptrdiff_t>(n));
+  if (n < data.size()) {
+    transmit_dropped_ += data.size() - n;
+    return make_error(Errc::kOverflow, "{}: transmit store full ({} bytes), {} bytes dropped",
+                      name_, transmit_capacity_, data.size() - n);
+  }
   return Status::success();
 }
 

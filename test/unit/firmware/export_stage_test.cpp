@@ -374,6 +374,69 @@ TEST(ExportStage, GivenTheSimulatedUartAsRecordSinkThenItsBytesAreTheRecordsInOr
   EXPECT_GT(expected, 500u);
 }
 
+// The sinks gici-fw opens in a simulated run: the record and NMEA UARTs with
+// a reserved transmit store and the CAN bus keeping every frame sent.
+TEST(ExportStage,
+     GivenTheFirmwaresSimulatedSinksThenTheSteadyStateAllocatesNothingAndAFullStoreIsCounted) {
+  Rig rig;
+  sim::SimUart record("export_uart", rig.clock, 921600);
+  sim::SimUart nmea("nmea_uart", rig.clock, 115200);
+  sim::SimCanBus bus("can", rig.clock);
+  // Room for 3000 records, and NMEA and CAN for the whole run.
+  ASSERT_TRUE(record.reserve_transmit(3000 * nav_export::kRecordBytes).ok());
+  ASSERT_TRUE(nmea.reserve_transmit(1u << 20).ok());
+  ASSERT_TRUE(bus.capture(40000).ok());
+  EXPECT_FALSE(record.reserve_transmit(0).ok());
+  EXPECT_FALSE(bus.capture(0).ok());
+  std::unique_ptr<hal::CanBus> tx = bus.open_endpoint();
+  auto created = ExportStage::create(ExportConfig{}, rig.ring, rig.ready, nullptr, rig.handover,
+                                     rig.clock, ExportSinks{&record, &nmea, tx.get()});
+  ASSERT_TRUE(created.ok());
+  rig.stage = std::move(*created);
+  rig.stage->set_gps_minus_board_ns(GpsTime::from_week_tow_ns(2345, 100'000'000'000'000).ns());
+  for (int n = 0; n < 4000; ++n)
+    rig.step();
+  ASSERT_GT(rig.stage->counters().records, 1000u);
+  // The estimator, off the measured thread's books: snapshots prepared first.
+  std::vector<ImuSample> samples;
+  std::vector<ins::LcSnapshot> snaps;
+  for (int j = 0; j < 200; ++j) {
+    const ImuSample s = sample_at(rig.traj, rig.k + j);
+    ASSERT_TRUE(rig.lc->add_imu(s).ok());
+    ins::LcSnapshot snap;
+    ASSERT_TRUE(rig.lc->snapshot(&snap));
+    samples.push_back(s);
+    snaps.push_back(snap);
+  }
+  const ExportCounters before = rig.stage->counters();
+  alloc::Mark mark;
+  for (std::size_t j = 0; j < samples.size(); ++j) {
+    if (j % 10 == 0)
+      rig.handover.publish(snaps[j]);
+    ASSERT_TRUE(rig.ring.try_push(samples[j]));
+    ASSERT_TRUE(rig.clock.advance_to(samples[j].t.ns() + 500'000).ok());
+    ASSERT_EQ(rig.stage->drain(), 1u);
+  }
+  EXPECT_EQ(mark.thread_allocations(), 0u);
+  const ExportCounters& after = rig.stage->counters();
+  EXPECT_EQ(after.records - before.records, 200u);
+  EXPECT_EQ(after.nmea_batches - before.nmea_batches, 20u) << "10 Hz over 2 s";
+  EXPECT_EQ(after.can_frames - before.can_frames, 600u) << "50 Hz x 6 frames over 2 s";
+  EXPECT_EQ(bus.captured().size(), after.can_frames);
+  EXPECT_EQ(nmea.transmit_dropped(), 0u);
+  rig.k += static_cast<int>(samples.size());  // the estimator has had those samples
+  // Past the reserved store: the writes fail, are counted by the stage and
+  // by the device, and the export goes on.
+  for (int n = 0; n < 2000; ++n)
+    rig.step();
+  const ExportCounters& full = rig.stage->counters();
+  EXPECT_EQ(full.records, 3000u);
+  EXPECT_GT(full.record_sink_errors, 0u);
+  EXPECT_EQ(record.transmit_dropped(), full.record_sink_errors * nav_export::kRecordBytes);
+  EXPECT_EQ(record.written().size(), 3000 * nav_export::kRecordBytes);
+  EXPECT_EQ(full.can_sink_errors, 0u);
+}
+
 TEST(ExportStage, GivenTheExportThreadThenItSleepsOnTheSignalAndDrainsEverySample) {
   Rig rig;
   // Estimator and producer on this thread, the stage on its own.

@@ -102,9 +102,18 @@ fs::path write_temp(const std::string& name, const std::string& text) {
 TEST(GiciFwCli, HelpDescribesEveryOption) {
   const Outcome o = run({"--help"});
   EXPECT_EQ(o.exit_code, 0);
-  for (const char* option : {"--config", "--hal", "--replay", "--speed", "--print-config"}) {
+  for (const char* option : {"--config", "--hal", "--replay", "--speed", "--record", "--nmea",
+                             "--can", "--profile", "--print-config"}) {
     EXPECT_NE(o.out.find(option), std::string::npos) << option << " missing from --help";
   }
+}
+
+TEST(GiciFwCli, GivenExportFilesForARunWithoutAnImuThenItIsAUsageErrorSayingWhy) {
+  const fs::path record = fs::temp_directory_path() / (std::to_string(::getpid()) + "_x.rec");
+  const Outcome o = run({"--record", record.string()});
+  EXPECT_EQ(o.exit_code, 2) << o.err;
+  EXPECT_NE(o.err.find("this run has no IMU-rate export"), std::string::npos) << o.err;
+  EXPECT_FALSE(fs::exists(record));
 }
 
 TEST(GiciFwCli, DefaultRunReplaysTheBundledSampleAndReports) {

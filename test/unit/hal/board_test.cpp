@@ -13,7 +13,7 @@ bool contains(std::string_view text, std::string_view part) {
 
 TEST(GiciBoard, HasTheWiringOfTheBoard) {
   const BoardDescription board = gici_board();
-  ASSERT_EQ(board.devices().size(), 7u);
+  ASSERT_EQ(board.devices().size(), 9u);
 
   auto accel = board.spi("imu_accel");
   ASSERT_TRUE(accel.ok()) << accel.error().message();
@@ -39,6 +39,14 @@ TEST(GiciBoard, HasTheWiringOfTheBoard) {
   ASSERT_TRUE(uart.ok());
   EXPECT_EQ((*uart)->path, "/dev/ttyS1");
   EXPECT_EQ((*uart)->baud, 460'800u);
+  auto record_uart = board.uart("export_uart");
+  ASSERT_TRUE(record_uart.ok());
+  EXPECT_EQ((*record_uart)->path, "/dev/ttyS2");
+  EXPECT_EQ((*record_uart)->baud, 921'600u);
+  auto nmea_uart = board.uart("nmea_uart");
+  ASSERT_TRUE(nmea_uart.ok());
+  EXPECT_EQ((*nmea_uart)->path, "/dev/ttyS3");
+  EXPECT_EQ((*nmea_uart)->baud, 115'200u);
 
   auto pps = board.pps("pps");
   ASSERT_TRUE(pps.ok());

@@ -61,7 +61,7 @@ struct ExportConfig {
   // Board device names the firmware opens for the sinks.
   std::string record_sink = "export_uart";
   std::string nmea_sink = "nmea_uart";
-  std::string can_sink = "can0";
+  std::string can_sink = "can";
 };
 
 struct ExportSinks {

@@ -44,6 +44,7 @@ class SimBackend;
 class SimClock;
 class SimUart;
 class SimBmi088;
+class SimCanBus;
 }  // namespace gici::sim
 namespace gici::replay {
 struct ImuRecording;
@@ -95,6 +96,25 @@ struct ImuReport {
   bool realtime = false;
 };
 
+// One output of the IMU-rate export: the board device it goes to and, after
+// Firmware::write_export_files(), the file that holds what it sent.
+struct ExportOutputReport {
+  std::string device;            // board description line ("" = not opened)
+  std::uint64_t capacity = 0;    // bytes (UART) or frames (CAN) the simulated device keeps
+  std::uint64_t lost = 0;        // past that capacity (counted, not kept)
+  std::string file;              // "" = not written to a file
+  std::uint64_t file_items = 0;  // records, NMEA groups or CAN frames in the file
+  std::uint64_t file_bytes = 0;
+};
+
+// Files for the export's transmitted bytes and frames (gici-fw --record,
+// --nmea, --can); "" = not written.
+struct ExportFiles {
+  std::string record;  // the record UART's bytes, as sent
+  std::string nmea;    // the NMEA UART's text
+  std::string can;     // the CAN frames, candump log format, board time
+};
+
 // GPS time and GNSS/INS (replay folders with an IMU log).
 struct NavReport {
   bool present = false;
@@ -116,6 +136,22 @@ struct NavReport {
   ExportCounters exported;
   LatencyHistogram latency;
   std::uint64_t export_ring_overflow = 0;
+  ExportOutputReport record_out;
+  ExportOutputReport nmea_out;
+  ExportOutputReport can_out;
+  std::size_t export_ring_capacity = 0;
+  std::uint64_t export_ring_pushed = 0;
+  std::size_t export_ring_high_water = 0;
+  std::size_t pps_ring_capacity = 0;
+  std::uint64_t pps_ring_pushed = 0;
+  std::size_t pps_ring_high_water = 0;
+  double solve_budget_s = 0.0;  // the GNSS/INS solve's wall-time bound
+};
+
+// CPU time of one of the firmware's threads, taken as it ended.
+struct ThreadCpuReport {
+  std::string name;
+  double cpu_s = 0.0;
 };
 
 struct FirmwareReport {
@@ -142,6 +178,7 @@ struct FirmwareReport {
   bool failed = false;     // the UART failed (not a normal end or a requested stop)
   std::int64_t board_time_end_ns = 0;
   double wall_seconds = 0.0;
+  std::vector<ThreadCpuReport> thread_cpu;  // the threads that ran
 };
 
 // What was received: a function of the input bytes and the configuration
@@ -174,6 +211,15 @@ class Firmware {
   // The GNSS/INS solution at each GNSS epoch given to it (empty without an IMU).
   [[nodiscard]] const std::vector<NavEpoch>& navigation() const noexcept;
 
+  // Whether this run has the IMU-rate export with its sinks kept (a simulated
+  // run of a folder with an IMU log).
+  [[nodiscard]] bool has_export_outputs() const noexcept;
+  // After run(): writes what the export's devices sent to the files named
+  // (the record UART's bytes, the NMEA text, the CAN frames as a candump log)
+  // and notes them in the report. Errors: no export outputs in this run, a
+  // file that cannot be written (named).
+  Status write_export_files(const ExportFiles& files);
+
   static constexpr std::size_t kSolutionHistory = 100'000;
 
  private:
@@ -192,6 +238,7 @@ class Firmware {
   Status open_linux();
   Status open_receiver();
   void collect_report(double wall_seconds);
+  Status open_export_sinks(sim::SimBackend& backend, const ExportConfig& exp, ExportSinks* sinks);
 
   FirmwareConfig config_;
   std::unique_ptr<sim::SimClock> sim_clock_;
@@ -242,6 +289,14 @@ class Firmware {
   WakeSignal export_ready_;
   std::atomic<bool> export_input_done_{false};
   std::unique_ptr<ExportStage> export_;
+  // The export's simulated devices (kept to read what was sent) and handles.
+  std::unique_ptr<sim::SimClock> export_clock_;  // lockstep: the CAN bus's time (firmware.cpp)
+  std::shared_ptr<sim::SimUart> record_device_;
+  std::shared_ptr<sim::SimUart> nmea_device_;
+  std::shared_ptr<sim::SimCanBus> can_device_;
+  std::unique_ptr<hal::Uart> record_uart_;
+  std::unique_ptr<hal::Uart> nmea_uart_;
+  std::unique_ptr<hal::CanBus> can_bus_;
   ThreadSetup pps_thread_;
   ThreadSetup export_thread_;
   std::int64_t imu_slack_ns_ = 0;  // max-speed replay with an IMU (firmware.cpp)

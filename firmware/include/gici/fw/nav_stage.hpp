@@ -41,6 +41,7 @@
 #include "gici/estimator/gnss/spp.hpp"
 #include "gici/estimator/ins/loose_coupling.hpp"
 #include "gici/estimator/timing/pps_clock.hpp"
+#include "gici/fw/export_stage.hpp"
 #include "gici/fw/gnss_stream_stage.hpp"
 #include "gici/fw/spp_stage.hpp"
 #include "gici/hal/pps.hpp"
@@ -93,6 +94,7 @@ struct NavStageCounts {
   std::array<std::uint64_t, 5> by_status{};  // of the epoch solutions, by LcStatus
   std::int64_t add_gnss_ns_max = 0;          // wall time of the slowest add_gnss (the solve)
   std::int64_t add_gnss_ns_total = 0;
+  LatencyHistogram add_gnss_time;  // wall time of each add_gnss (the solve), fixed bins
 };
 
 class NavStage {

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <atomic>
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <string_view>
@@ -21,6 +22,8 @@ struct ThreadSetup {
   std::atomic<bool> realtime_applied{false};  // SCHED_FIFO took effect
   std::atomic<bool> affinity_applied{false};  // pinning took effect
   std::atomic<bool> started{false};
+  // CPU time the thread used (CLOCK_THREAD_CPUTIME_ID at its end); -1 until it ended.
+  std::atomic<std::int64_t> cpu_ns{-1};
 };
 
 // Starts `body` on a new thread configured by `setup` (which must outlive it).

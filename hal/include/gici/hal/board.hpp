@@ -100,8 +100,9 @@ class BoardDescription {
 
 // The GICI board: BMI088 on spidev0.0 (accel) / spidev0.1 (gyro) at 10 MHz
 // mode 0, MT9V034 on /dev/video0 (752x480 GREY) with its registers on
-// /dev/i2c-1 at 0x48, GNSS receiver on /dev/ttyS1 at 460800 baud, PPS on
-// /dev/pps0, CAN on can0.
+// /dev/i2c-1 at 0x48, GNSS receiver on /dev/ttyS1 at 460800 baud, the
+// navigation record output on /dev/ttyS2 at 921600 baud, NMEA on /dev/ttyS3 at
+// 115200 baud, PPS on /dev/pps0, CAN on can0.
 [[nodiscard]] BoardDescription gici_board();
 
 }  // namespace gici::hal

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "gici/hal/can.hpp"
 #include "gici/sim/sim_clock.hpp"
@@ -29,6 +30,15 @@ class SimCanBus {
   [[nodiscard]] std::uint64_t frames_sent() const;
   // Frames dropped because a receiver's queue was full.
   [[nodiscard]] std::uint64_t frames_dropped() const;
+
+  // A bus monitor: from now on every frame sent is also kept, with its board
+  // time, in a store of `capacity_frames` allocated here (1 .. 16 Mi); a send
+  // never allocates for it. Frames past the capacity are not kept and are
+  // counted (capture_dropped); the send itself still succeeds.
+  Status capture(std::size_t capacity_frames);
+  // The kept frames in the order sent (a copy).
+  [[nodiscard]] std::vector<hal::CanFrame> captured() const;
+  [[nodiscard]] std::uint64_t capture_dropped() const;
 
   struct State;
 

@@ -18,6 +18,12 @@
 // The default (trigger 1) hands on every byte at its own arrival. Receiver
 // overflow (a reader too slow for the line) is not modelled: bytes wait until
 // read.
+//
+// Transmit side: every write() is kept, in order (written()). By default the
+// store grows; after reserve_transmit(n) it holds at most n bytes, allocated
+// there, and write() never allocates: bytes past n are dropped, counted
+// (transmit_dropped) and the write fails with Errc::kOverflow. Line timing of
+// the transmit side is not modelled.
 #pragma once
 
 #include <atomic>
@@ -55,6 +61,10 @@ class SimUart final : public hal::Uart {
   [[nodiscard]] std::size_t pending_bytes() const;
   // Everything the driver wrote, in order (a copy).
   [[nodiscard]] std::vector<std::uint8_t> written() const;
+  // Bounds the transmit store to `capacity_bytes` (allocated here; 1 .. 1 GiB).
+  Status reserve_transmit(std::size_t capacity_bytes);
+  // Bytes write() could not keep (the reserved store was full).
+  [[nodiscard]] std::uint64_t transmit_dropped() const;
 
   // hal::Uart. read() and cancel() allocate nothing.
   Result<hal::UartRead> read(std::span<std::uint8_t> buf, std::int64_t timeout_ns) override;
@@ -102,6 +112,8 @@ class SimUart final : public hal::Uart {
   bool line_used_ = false;
   bool input_closed_ = false;
   std::vector<std::uint8_t> written_;
+  std::size_t transmit_capacity_ = 0;  // 0: unbounded
+  std::uint64_t transmit_dropped_ = 0;
   std::atomic<bool> cancelled_{false};
   std::atomic<std::uint64_t> generation_{0};  // bumped on every change a reader waits for
 };
