@@ -307,6 +307,15 @@ Status Firmware::open_sim_folder(const std::string& dir, sim::SimBackend& backen
     return set.error().with_context("replay");
   report_.replay.folder = true;
   report_.replay.obs = set->obs;
+  // The simulator's folder carries its truth: the status lines give the error against it.
+  const std::string truth = (std::filesystem::path(dir) / "truth.pos").string();
+  std::error_code truth_ec;
+  if (std::filesystem::exists(truth, truth_ec)) {
+    auto track = ReferenceTrack::load(truth);
+    if (!track.ok())
+      return track.error().with_context("replay");
+    reference_ = std::make_unique<ReferenceTrack>(std::move(*track));
+  }
   if (set->imu_format != replay::ImuLogFormat::kNone) {
     auto rec = set->imu_format == replay::ImuLogFormat::kGins
                    ? replay::load_gins_imu(set->imu, set->imu_tag)
@@ -736,6 +745,11 @@ Status Firmware::open_receiver() {
   spp_ = std::make_unique<SppStage>(firmware_spp_config(), kEphemeridesPerSatellite,
                                     kSolutionHistory, kSppBudgetNs);
   router_ = std::make_unique<NavLogRouter>(*spp_, nav_.get(), *stage_);
+  if (config_.logging.status_interval_s > 0.0) {
+    status_line_ =
+        std::make_unique<StatusLine>(config_.logging.status_interval_s, reference_.get());
+    router_->set_status(status_line_.get());
+  }
   decoder_ = std::make_unique<drivers::tersus::Oem4Decoder>(*router_);
   stage_->set_decoder(decoder_.get());
   return Status::success();
@@ -905,6 +919,8 @@ Status Firmware::run() {
   estimator.join();
   if (export_thread.joinable())
     export_thread.join();
+  if (status_line_)
+    status_line_->flush();  // the estimator thread has ended
   if (receiver_status.ok() && !imu_status.ok())
     receiver_status = imu_status;
 

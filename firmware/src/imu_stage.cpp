@@ -3,6 +3,20 @@
 #include <span>
 
 namespace gici::fw {
+namespace {
+
+// v = C v for the accelerometer and the gyro (C row-major).
+void rotate(const std::array<double, 9>& c, ImuSample* s) noexcept {
+  const auto apply = [&c](std::array<double, 3>& v) {
+    const std::array<double, 3> in = v;
+    for (std::size_t r = 0; r < 3; ++r)
+      v[r] = c[3 * r] * in[0] + c[3 * r + 1] * in[1] + c[3 * r + 2] * in[2];
+  };
+  apply(s->accel_m_s2);
+  apply(s->gyro_rad_s);
+}
+
+}  // namespace
 
 ImuReader::ImuReader(bmi088::Bmi088& imu, ImuRing& ring, WakeSignal& data_ready, WakeSignal& space,
                      ImuFullRingPolicy policy, std::int64_t begin_ns, std::int64_t end_ns)
@@ -45,7 +59,9 @@ Status ImuReader::step(std::int64_t timeout_ns) {
   samples_.fetch_add(*n, std::memory_order_relaxed);
   bool pushed_any = false;
   for (std::size_t i = 0; i < *n; ++i) {
-    const ImuSample& s = batch_[i];
+    ImuSample s = batch_[i];
+    if (rotate_)
+      rotate(c_body_sensor_, &s);
     if (s.t.ns() > end_ns_) {
       past_end_.store(true, std::memory_order_release);
       outside_.fetch_add(1, std::memory_order_relaxed);
@@ -75,6 +91,11 @@ Status ImuReader::step(std::int64_t timeout_ns) {
   if (pushed_any)
     data_ready_.notify();
   return Status::success();
+}
+
+void ImuReader::set_mounting(const std::array<double, 9>& c_body_sensor) noexcept {
+  c_body_sensor_ = c_body_sensor;
+  rotate_ = c_body_sensor != std::array<double, 9>{1, 0, 0, 0, 1, 0, 0, 0, 1};
 }
 
 Status ImuReader::run(std::int64_t timeout_ns) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <utility>
 
+#include "gici/core/geodesy.hpp"
 #include "gici/drivers/tersus/oem4_logs.hpp"
 
 namespace gici::fw {
@@ -179,6 +180,20 @@ void NavLogRouter::on_observations(const ObsEpoch& epoch, const drivers::tersus:
   spp_.on_observations(epoch, frame);
   if (nav_ != nullptr)
     nav_->on_spp_solution(spp_.last_solution());
+  if (status_ != nullptr)
+    status_->on_epoch(spp_.last_solution(), nav_);
+}
+
+void NavLogRouter::on_position(const drivers::tersus::Oem4Position& position,
+                               const drivers::tersus::Oem4Frame& frame) {
+  (void)frame;
+  // Solution status 0 (SOL_COMPUTED): a fix; ellipsoidal height = MSL height + undulation.
+  if (status_ == nullptr || position.solution_status != 0)
+    return;
+  constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+  const Geodetic g{position.latitude_deg * kDegToRad, position.longitude_deg * kDegToRad,
+                   position.height_msl_m + static_cast<double>(position.undulation_m)};
+  status_->on_receiver_fix(position.time, geodetic_to_ecef(g));
 }
 
 void NavLogRouter::on_time(const drivers::tersus::Oem4Time& time,

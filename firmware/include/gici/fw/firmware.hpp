@@ -36,6 +36,7 @@
 #include "gici/fw/imu_stage.hpp"
 #include "gici/fw/nav_stage.hpp"
 #include "gici/fw/spp_stage.hpp"
+#include "gici/fw/status_line.hpp"
 #include "gici/fw/threads.hpp"
 #include "gici/hal/backend.hpp"
 
@@ -274,6 +275,10 @@ class Firmware {
   // Navigation (an IMU replay): PPS thread -> PPS ring -> estimator thread.
   std::unique_ptr<NavStage> nav_;
   std::unique_ptr<NavLogRouter> router_;
+  // Status lines on the log (logging.status_interval); the reference track of
+  // a replay folder (the simulator's truth.pos) when it has one.
+  std::unique_ptr<ReferenceTrack> reference_;
+  std::unique_ptr<StatusLine> status_line_;
   std::unique_ptr<hal::PpsSource> pps_raw_;
   std::unique_ptr<hal::PpsSource> pps_;
   std::unique_ptr<SpscRing<hal::PpsEdge>> pps_ring_;

@@ -66,6 +66,12 @@ class ImuReader {
     export_ready_ = ready;
   }
 
+  // Before the run: the IMU's mounting, body = C sensor (row-major 3x3), so
+  // that every sample pushed is in the vehicle's body frame (forward-right-
+  // down); the identity (the default) leaves the samples as the driver gives
+  // them.
+  void set_mounting(const std::array<double, 9>& c_body_sensor) noexcept;
+
   // Any thread (relaxed counters).
   [[nodiscard]] ImuReaderStats stats() const noexcept;
 
@@ -81,6 +87,8 @@ class ImuReader {
   std::int64_t end_ns_;
   ImuRing* export_ring_ = nullptr;
   WakeSignal* export_ready_ = nullptr;
+  bool rotate_ = false;
+  std::array<double, 9> c_body_sensor_{1, 0, 0, 0, 1, 0, 0, 0, 1};
   std::array<ImuSample, bmi088::Bmi088::kMaxSamplesPerRead> batch_{};
   std::atomic<bool> stop_{false};
   std::atomic<bool> past_end_{false};

@@ -44,6 +44,7 @@
 #include "gici/fw/export_stage.hpp"
 #include "gici/fw/gnss_stream_stage.hpp"
 #include "gici/fw/spp_stage.hpp"
+#include "gici/fw/status_line.hpp"
 #include "gici/hal/pps.hpp"
 
 namespace gici::fw {
@@ -178,13 +179,18 @@ class NavLogRouter final : public drivers::tersus::Oem4LogHandler {
   }
   void on_time(const drivers::tersus::Oem4Time& time,
                const drivers::tersus::Oem4Frame& frame) override;
+  void on_position(const drivers::tersus::Oem4Position& position,
+                   const drivers::tersus::Oem4Frame& frame) override;
 
   [[nodiscard]] std::uint64_t time_logs() const noexcept { return time_logs_; }
+  // Before the run: each epoch's SPP solution goes on to the status line.
+  void set_status(StatusLine* status) noexcept { status_ = status; }
 
  private:
   SppStage& spp_;
   NavStage* nav_;
   const GnssStreamStage& stream_;
+  StatusLine* status_ = nullptr;
   std::uint64_t time_logs_ = 0;
 };
 
