@@ -433,11 +433,18 @@ void Bmi088::check_stuck(const RawVector& v, std::array<std::int16_t, 6>& last,
     const std::size_t j = base + i;
     same[j] = axes[i] == last[j] ? same[j] + 1 : 0;
     last[j] = axes[i];
-    if (config_.stuck_sample_limit > 0 && same[j] + 1 >= config_.stuck_sample_limit)
-      stuck = true;
     if (axes[i] == std::numeric_limits<std::int16_t>::max() ||
         axes[i] == std::numeric_limits<std::int16_t>::min())
       saturated = true;
+  }
+  // Stuck: one axis repeats while the die's other two changed during its run
+  // (all three repeating together is a still input, or a replay's held record).
+  for (std::size_t i = 0; i < 3 && config_.stuck_sample_limit > 0; ++i) {
+    const std::size_t j = base + i;
+    const std::size_t k1 = base + (i + 1) % 3;
+    const std::size_t k2 = base + (i + 2) % 3;
+    if (same[j] + 1 >= config_.stuck_sample_limit && same[k1] < same[j] && same[k2] < same[j])
+      stuck = true;
   }
   if (saturated)
     ++counters_.saturated_samples;

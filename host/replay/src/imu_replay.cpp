@@ -131,9 +131,9 @@ bmi088::Bmi088Config model_config_for(const ImuRecording& recording) {
                                : GyroRange::k2000dps;
   c.gyro_watermark_frames =
       static_cast<std::uint32_t>(std::clamp(std::lround(c.gyro_odr_hz * 0.05), 1L, 80L));
-  // A replayed recording is as still as the vehicle was (a parked car gives
-  // runs of identical raw values): the stuck-axis check stays off.
-  c.stuck_sample_limit = 0;
+  // A replayed recording repeats a record on all axes at once (a parked car,
+  // the hold rule): the driver's stuck-axis check flags only one axis
+  // repeating while the others change, so it stays on (the default limit).
   return c;
 }
 

@@ -488,5 +488,33 @@ TEST(FirmwareFaults, GivenABoardClockStepThenItIsDetectedCountedAndTheClockReloc
       static_cast<unsigned long long>(untimed), stepped_s, relocked_s);
 }
 
+// -------------------------------------------------------------- stuck axis --
+
+// GIVEN the drive WHEN the BMI088 model's gyro z axis holds its last raw
+// value for 10 s (100..110 s) THEN the driver sees the same raw value repeat
+// (stuck_sample_limit, 200 samples) and counts a stuck-data fault, the
+// samples it flags are not delivered, and after the window the IMU and the
+// navigation run on with no further fault.
+TEST(FirmwareFaults, GivenAStuckGyroAxisThenTheDriverFlagsItAndTheNavigationGoesOn) {
+  const FaultRun r = run_to_end(
+      fault_folder("stuck", "  - imu_stuck_axis: {die: gyro, axis: z, from: 100, to: 110}\n"));
+  const FaultRun& nominal = nominal_run();
+  const auto& d = r.report.imu.driver;
+  EXPECT_EQ(nominal.report.imu.driver.stuck_faults, 0u) << "the nominal gyro never repeats so long";
+  EXPECT_GE(d.stuck_faults, 1u);
+  EXPECT_GT(d.faulty_reads, nominal.report.imu.driver.faulty_reads);
+  EXPECT_EQ(r.report.imu.driver_state, nominal.report.imu.driver_state) << "recovered by the end";
+  EXPECT_EQ(r.report.nav.lc_status, "navigating");
+  const double lc = lc_rms_m(r, 120.0, 1e9), lc_nominal = lc_rms_m(nominal, 120.0, 1e9);
+  EXPECT_LT(lc, lc_nominal + 0.2);
+  std::printf(
+      "stuck gyro z 10 s: %llu stuck faults, %llu faulty reads, %llu resets, samples %llu "
+      "(nominal %llu); LC horizontal RMS from 120 s %.3f m (nominal %.3f m)\n",
+      static_cast<unsigned long long>(d.stuck_faults),
+      static_cast<unsigned long long>(d.faulty_reads), static_cast<unsigned long long>(d.resets),
+      static_cast<unsigned long long>(d.samples),
+      static_cast<unsigned long long>(nominal.report.imu.driver.samples), lc, lc_nominal);
+}
+
 }  // namespace
 }  // namespace gici::fw
