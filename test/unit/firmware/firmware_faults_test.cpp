@@ -160,11 +160,12 @@ TEST(ReplayFaults, GivenAFaultsListThenEveryKindIsParsedWithItsWindow) {
       "  - uart_drop: {at: 70, bytes: 100}   # a comment\n"
       "  - pps_loss: {from: 100, to: 160}\n"
       "  - clock_step: {at: 100, ns: -50000}\n"
+      "  - imu_stuck_axis: {die: gyro, axis: z, from: 10, to: 20}\n"
       "imu: c.csv\n";
   auto set = replay::parse_replay_manifest(text, "m", "/d");
   ASSERT_TRUE(set.ok()) << set.error().message();
   EXPECT_EQ(set->imu, "/d/c.csv") << "a key after the list ends it";
-  ASSERT_EQ(set->faults.size(), 6u);
+  ASSERT_EQ(set->faults.size(), 7u);
   const auto& f = set->faults;
   EXPECT_EQ(f[0].kind, replay::FaultKind::kGnssOutage);
   EXPECT_EQ(f[0].from_s, 60.0);
@@ -182,6 +183,10 @@ TEST(ReplayFaults, GivenAFaultsListThenEveryKindIsParsedWithItsWindow) {
   EXPECT_EQ(f[4].kind, replay::FaultKind::kPpsLoss);
   EXPECT_EQ(f[5].kind, replay::FaultKind::kClockStep);
   EXPECT_EQ(f[5].step_ns, -50000);
+  EXPECT_EQ(f[6].kind, replay::FaultKind::kImuStuckAxis);
+  EXPECT_TRUE(f[6].gyro);
+  EXPECT_EQ(f[6].axis, 2);
+  EXPECT_EQ(f[6].to_s, 20.0);
 }
 
 TEST(ReplayFaults, GivenABadFaultThenTheErrorNamesTheLineAndTheKey) {
@@ -200,6 +205,9 @@ TEST(ReplayFaults, GivenABadFaultThenTheErrorNamesTheLineAndTheKey) {
       {"  - uart_drop: {bytes: 10}\n", "m:4: uart_drop: no 'at'"},
       {"  - clock_step: {at: 5, ns: 0}\n", "ns 0"},
       {"  - jam: {at: 5}\n", "m:4: unknown fault 'jam'"},
+      {"  - imu_stuck_axis: {die: mag, axis: x, from: 1, to: 2}\n", "die 'mag'"},
+      {"  - imu_stuck_axis: {die: gyro, axis: w, from: 1, to: 2}\n", "axis 'w' is not x, y or z"},
+      {"  - imu_stuck_axis: {die: gyro, from: 1, to: 2}\n", "no 'axis'"},
       {"  - gnss_outage from 1 to 2\n", "m:4: expected '- kind: {key: value, ...}'"},
       {"  - gnss_outage: from 1\n", "m:4: gnss_outage: expected a flow map"},
       {"  gnss_outage: {from: 1, to: 2}\n", "m:4: a fault item starts with '- '"},
