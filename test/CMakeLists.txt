@@ -36,7 +36,7 @@ if(TARGET gici_tools_tests)
 endif()
 if(TARGET gici_firmware_tests)
   # The command-line tests run the real binary.
-  add_dependencies(gici_firmware_tests gici-fw gici-pos gici-sim)
+  add_dependencies(gici_firmware_tests gici-fw gici-pos gici-sim gici-convert)
 endif()
 
 add_subdirectory(arch)

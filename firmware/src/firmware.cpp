@@ -1,5 +1,6 @@
 #include "gici/fw/firmware.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <cerrno>
@@ -15,6 +16,7 @@
 #include <optional>
 #include <system_error>
 
+#include "gici/core/constants.hpp"
 #include "gici/core/logging.hpp"
 #include "gici/drivers/tersus/oem4_message_ids.hpp"
 #include "gici/estimator/gnss/ephemeris_store.hpp"
@@ -322,8 +324,14 @@ Status Firmware::open_sim_folder(const std::string& dir, sim::SimBackend& backen
                    : replay::load_gici_imu(set->imu);
     if (!rec.ok())
       return rec.error().with_context("replay IMU");
+    if (set->installation.imu_time_offset_s) {
+      const Duration shift = Duration::from_seconds(*set->installation.imu_time_offset_s);
+      for (replay::ImuRecord& r : rec->records)
+        r.time += shift;
+    }
     imu_recording_ = std::make_unique<replay::ImuRecording>(std::move(*rec));
   }
+  installation_ = std::make_unique<replay::ReplayInstallation>(set->installation);
   GpsTime origin;
   {
     auto reader = rinex::ObsReader::open(set->obs);
@@ -444,6 +452,20 @@ Status Firmware::open_imu(sim::SimBackend& backend, std::int64_t offset_ns) {
       std::make_unique<ImuReader>(*imu_, *imu_ring_, data_ready_, imu_space_,
                                   lossless ? ImuFullRingPolicy::kWait : ImuFullRingPolicy::kDrop,
                                   truth->begin_board_ns(), truth->end_board_ns());
+  if (installation_ && installation_->imu_mounting_deg) {
+    // body = Rz(yaw) Ry(pitch) Rx(roll) sensor, as gici-pos --imu-mounting.
+    const std::array<double, 3>& rpy = *installation_->imu_mounting_deg;
+    const Eigen::Matrix3d c = (Eigen::AngleAxisd(rpy[2] * kDegToRad, Eigen::Vector3d::UnitZ()) *
+                               Eigen::AngleAxisd(rpy[1] * kDegToRad, Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(rpy[0] * kDegToRad, Eigen::Vector3d::UnitX()))
+                                  .toRotationMatrix();
+    std::array<double, 9> rows{};
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 3; ++k)
+        rows[static_cast<std::size_t>(3 * r + k)] = c(r, k);
+    imu_reader_->set_mounting(rows);
+    report_.nav.imu_mounting_deg = rpy;
+  }
   imu_sink_ = std::make_unique<ImuSampleSink>(*imu_ring_, imu_space_);
   report_.imu.present = true;
   report_.imu.begin_ns = truth->begin_board_ns();
@@ -481,6 +503,23 @@ Status Firmware::open_navigation(sim::SimBackend& backend, const std::string& di
     report_.nav.lever_arm_source = scenario;
   } else {
     report_.nav.lever_arm_source = "none (antenna at the IMU)";
+  }
+  // The recording's own installation (replay.yaml) comes last.
+  if (installation_) {
+    const replay::ReplayInstallation& inst = *installation_;
+    if (inst.lever_arm_m) {
+      nav.lc.lever_arm_body_m =
+          Eigen::Vector3d((*inst.lever_arm_m)[0], (*inst.lever_arm_m)[1], (*inst.lever_arm_m)[2]);
+      report_.nav.lever_arm_source = (std::filesystem::path(dir) / "replay.yaml").string();
+    }
+    if (inst.non_holonomic)
+      nav.lc.non_holonomic = *inst.non_holonomic;
+    if (inst.heading_min_speed_m_s)
+      nav.lc.heading_min_speed_m_s = *inst.heading_min_speed_m_s;
+    if (inst.rest_thresholds) {
+      nav.lc.alignment.max_accel_std_m_s2 = (*inst.rest_thresholds)[0];
+      nav.lc.alignment.max_gyro_std_rad_s = (*inst.rest_thresholds)[1] * kDegToRad;
+    }
   }
   // Lockstep: each solve bounded by its iterations only (the wall-time bound
   // would make the result depend on the machine's load); in real time the

@@ -101,6 +101,9 @@ void append_nav(Appender& put, const NavReport& n) {
   put("  navigation (GNSS/INS loose coupling on the SPP solutions):\n");
   put("    lever arm {:.3f} {:.3f} {:.3f} m ({}), non-holonomic constraint {}\n", n.lever_arm_m[0],
       n.lever_arm_m[1], n.lever_arm_m[2], n.lever_arm_source, n.non_holonomic ? "on" : "off");
+  if (n.imu_mounting_deg != std::array<double, 3>{})
+    put("    IMU mounting roll {:.2f} pitch {:.2f} yaw {:.2f} deg (body = Rz Ry Rx sensor)\n",
+        n.imu_mounting_deg[0], n.imu_mounting_deg[1], n.imu_mounting_deg[2]);
   put("    time: {} PPS edges, {} TIME logs; clock model {} (locked since board {:.3f} s), "
       "edges accepted {}, refused {} outlier, {} unpaired, {} spurious, {} steps\n",
       c.pps_edges, c.time_messages, n.clock_quality,

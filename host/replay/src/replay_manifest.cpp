@@ -76,6 +76,86 @@ Result<double> number(std::string_view v, std::string_view where, std::string_vi
   return x;
 }
 
+// "[a, b, c]": exactly N numbers.
+template <std::size_t N>
+Result<std::array<double, N>> numbers(std::string_view v, std::string_view where,
+                                      std::string_view key) {
+  if (v.size() < 2 || v.front() != '[' || v.back() != ']')
+    return make_error(Errc::kInvalidArgument, "{}: '{}' expects a list of {} numbers [..]", where,
+                      key, N);
+  std::string_view items = v.substr(1, v.size() - 2);
+  std::array<double, N> out{};
+  std::size_t n = 0;
+  while (true) {
+    const std::size_t comma = items.find(',');
+    const std::string_view item = trim(items.substr(0, comma));
+    if (n == N)
+      return make_error(Errc::kInvalidArgument, "{}: '{}' has more than {} numbers", where, key, N);
+    auto x = number(item, where, key);
+    if (!x.ok())
+      return x.error();
+    out[n++] = *x;
+    if (comma == std::string_view::npos)
+      break;
+    items.remove_prefix(comma + 1);
+  }
+  if (n != N)
+    return make_error(Errc::kInvalidArgument, "{}: '{}' has {} numbers, not {}", where, key, n, N);
+  return out;
+}
+
+// The installation keys; false when `key` is none of them.
+Result<bool> installation_key(std::string_view key, std::string_view value, std::string_view where,
+                              ReplayInstallation& inst) {
+  const auto once = [&](bool given) -> Status {
+    if (given)
+      return make_error(Errc::kInvalidArgument, "{}: a second '{}'", where, key);
+    return Status::success();
+  };
+  if (key == "lever_arm" || key == "imu_mounting") {
+    auto& slot = key == "lever_arm" ? inst.lever_arm_m : inst.imu_mounting_deg;
+    GICI_RETURN_IF_ERROR(once(slot.has_value()));
+    auto v = numbers<3>(value, where, key);
+    if (!v.ok())
+      return v.error();
+    slot = *v;
+    return true;
+  }
+  if (key == "rest_thresholds") {
+    GICI_RETURN_IF_ERROR(once(inst.rest_thresholds.has_value()));
+    auto v = numbers<2>(value, where, key);
+    if (!v.ok())
+      return v.error();
+    if (!((*v)[0] > 0.0) || !((*v)[1] > 0.0))
+      return make_error(Errc::kInvalidArgument, "{}: 'rest_thresholds' must be positive", where);
+    inst.rest_thresholds = *v;
+    return true;
+  }
+  if (key == "imu_time_offset" || key == "heading_min_speed") {
+    auto& slot = key == "imu_time_offset" ? inst.imu_time_offset_s : inst.heading_min_speed_m_s;
+    GICI_RETURN_IF_ERROR(once(slot.has_value()));
+    auto v = number(value, where, key);
+    if (!v.ok())
+      return v.error();
+    if (key == "imu_time_offset" && std::abs(*v) > 10.0)
+      return make_error(Errc::kInvalidArgument, "{}: 'imu_time_offset' {} s is beyond 10 s", where,
+                        *v);
+    if (key == "heading_min_speed" && !(*v >= 0.1 && *v <= 100.0))
+      return make_error(Errc::kInvalidArgument,
+                        "{}: 'heading_min_speed' {} m/s is outside 0.1..100", where, *v);
+    slot = *v;
+    return true;
+  }
+  if (key == "non_holonomic") {
+    GICI_RETURN_IF_ERROR(once(inst.non_holonomic.has_value()));
+    if (value != "true" && value != "false")
+      return make_error(Errc::kInvalidArgument, "{}: 'non_holonomic' is 'true' or 'false'", where);
+    inst.non_holonomic = value == "true";
+    return true;
+  }
+  return false;
+}
+
 // Whether `key` is one of the comma-separated `keys`.
 bool takes(std::string_view keys, std::string_view key) {
   while (!keys.empty()) {
@@ -301,6 +381,11 @@ Result<ReplaySet> parse_replay_manifest(std::string_view text, std::string_view 
       }
       continue;
     }
+    auto installation = installation_key(key, value, where, set.installation);
+    if (!installation.ok())
+      return installation.error();
+    if (*installation)
+      continue;
     auto v = scalar(value, where);
     if (!v.ok())
       return v.error();
@@ -326,8 +411,10 @@ Result<ReplaySet> parse_replay_manifest(std::string_view text, std::string_view 
       format_given = true;
     } else {
       return make_error(Errc::kInvalidArgument,
-                        "{}: unknown key '{}' (obs, nav, imu, imu_format, imu_tag, faults)", where,
-                        key.substr(0, 40));
+                        "{}: unknown key '{}' (obs, nav, imu, imu_format, imu_tag, lever_arm, "
+                        "imu_mounting, imu_time_offset, non_holonomic, heading_min_speed, "
+                        "rest_thresholds, faults)",
+                        where, key.substr(0, 40));
     }
   }
   if (set.obs.empty())

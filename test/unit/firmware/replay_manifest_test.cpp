@@ -51,6 +51,16 @@ TEST(ReplayManifest, GivenBadLinesThenTheErrorNamesTheLineAndTheReason) {
       {"nav: b\n", "m", "no 'obs'"},
       {"obs: a\n", "m", "no 'nav'"},
       {"obs: a\nnav: b\nimu_format: gins\n", "m", "without 'imu'"},
+      {"obs: a\nnav: b\nlever_arm: [1, 2]\n", "m:3", "'lever_arm' has 2 numbers, not 3"},
+      {"obs: a\nnav: b\nlever_arm: 1, 2, 3\n", "m:3", "list of 3 numbers"},
+      {"obs: a\nnav: b\nimu_mounting: [1, 2, x]\n", "m:3", "'x'"},
+      {"obs: a\nnav: b\nimu_mounting: [1, 2, 3, 4]\n", "m:3", "more than 3"},
+      {"obs: a\nnav: b\nrest_thresholds: [0.4, -1]\n", "m:3", "must be positive"},
+      {"obs: a\nnav: b\nnon_holonomic: yes\n", "m:3", "'true' or 'false'"},
+      {"obs: a\nnav: b\nheading_min_speed: 0\n", "m:3", "outside 0.1..100"},
+      {"obs: a\nnav: b\nimu_time_offset: 20\n", "m:3", "beyond 10 s"},
+      {"obs: a\nnav: b\nlever_arm: [0, 0, 1]\nlever_arm: [0, 0, 1]\n", "m:4",
+       "a second 'lever_arm'"},
   };
   for (const auto& c : cases) {
     auto set = parse_replay_manifest(c.text, "m", "/d");
@@ -59,6 +69,27 @@ TEST(ReplayManifest, GivenBadLinesThenTheErrorNamesTheLineAndTheReason) {
     EXPECT_EQ(message.rfind(c.where, 0), 0u) << message;
     EXPECT_NE(message.find(c.reason), std::string_view::npos) << message;
   }
+}
+
+TEST(ReplayManifest, GivenTheInstallationKeysThenTheyAreRead) {
+  auto set = parse_replay_manifest(
+      "obs: r.obs\nnav: n.rnx\nlever_arm: [0, -0.05, 0.1]  # antenna\n"
+      "imu_mounting: [180, 0, -90]\nimu_time_offset: -0.25\nnon_holonomic: true\n"
+      "heading_min_speed: 0.8\nrest_thresholds: [0.4, 3.44]\n",
+      "m", "/d");
+  ASSERT_TRUE(set.ok()) << set.error().message();
+  const ReplayInstallation& i = set->installation;
+  ASSERT_TRUE(i.lever_arm_m && i.imu_mounting_deg && i.imu_time_offset_s && i.non_holonomic &&
+              i.heading_min_speed_m_s && i.rest_thresholds);
+  EXPECT_EQ(*i.lever_arm_m, (std::array<double, 3>{0.0, -0.05, 0.1}));
+  EXPECT_EQ(*i.imu_mounting_deg, (std::array<double, 3>{180.0, 0.0, -90.0}));
+  EXPECT_DOUBLE_EQ(*i.imu_time_offset_s, -0.25);
+  EXPECT_TRUE(*i.non_holonomic);
+  EXPECT_DOUBLE_EQ(*i.heading_min_speed_m_s, 0.8);
+  EXPECT_EQ(*i.rest_thresholds, (std::array<double, 2>{0.4, 3.44}));
+  auto none = parse_replay_manifest("obs: r.obs\nnav: n.rnx\n", "m", "/d");
+  ASSERT_TRUE(none.ok());
+  EXPECT_FALSE(none->installation.lever_arm_m || none->installation.non_holonomic);
 }
 
 TEST(ReplayManifest, GivenAFolderThatDoesNotExistThenTheErrorSaysSo) {

@@ -50,6 +50,7 @@ class SimCanBus;
 namespace gici::replay {
 struct ImuRecording;
 struct ReplayFault;
+struct ReplayInstallation;
 class ImuReplayTruth;
 }  // namespace gici::replay
 
@@ -123,6 +124,7 @@ struct NavReport {
   std::string lever_arm_source;
   std::array<double, 3> lever_arm_m{};
   bool non_holonomic = false;
+  std::array<double, 3> imu_mounting_deg{};  // roll, pitch, yaw (replay.yaml imu_mounting)
   NavStageCounts counts;
   timing::PpsClockCounters clock;
   std::string clock_quality;  // at the end
@@ -255,6 +257,8 @@ class Firmware {
   // Faults injected by the replay folder's manifest; board time of its first
   // observation epoch (fault times count from there).
   std::vector<replay::ReplayFault> faults_;
+  // The recording's installation (replay.yaml lever_arm, imu_mounting, ...).
+  std::unique_ptr<replay::ReplayInstallation> installation_;
   std::int64_t fault_zero_board_ns_ = 0;
   // IMU (replay folders with an IMU log).
   std::unique_ptr<replay::ImuRecording> imu_recording_;

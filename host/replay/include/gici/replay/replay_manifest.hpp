@@ -11,6 +11,13 @@
 //   imu: imu_1934.csv            # optional
 //   imu_format: gins             # gici (default) | gins
 //   imu_tag: imu_1934.csv.tag    # gins only (default: IMU path + ".tag")
+// and the recording's installation, for the navigation (all optional):
+//   lever_arm: [0, -0.05, 0]     # IMU -> antenna in the body frame (m)
+//   imu_mounting: [180, 0, -90]  # roll, pitch, yaw (deg): body = Rz Ry Rx sensor
+//   imu_time_offset: -0.25       # s added to the IMU log's times
+//   non_holonomic: true          # the body is a car on its axes (forward-right-down)
+//   heading_min_speed: 0.8       # m/s of GNSS speed from which the heading is set
+//   rest_thresholds: [0.4, 3.44] # accelerometer (m/s^2) and gyro (deg/s) sd of rest
 // Values may be double-quoted. Errors name "replay.yaml:line" and the reason
 // (unknown key, missing value, a second obs, an unknown imu_format, a line
 // that is not "key: value", a missing required key).
@@ -31,6 +38,8 @@
 // before it starts, a bad satellite).
 #pragma once
 
+#include <array>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -68,6 +77,17 @@ struct ReplayFault {
   std::size_t line = 0;      // manifest line, for messages
 };
 
+// What a recording says of its installation (replay.yaml); unset = the
+// navigation's default.
+struct ReplayInstallation {
+  std::optional<std::array<double, 3>> lever_arm_m;
+  std::optional<std::array<double, 3>> imu_mounting_deg;
+  std::optional<double> imu_time_offset_s;
+  std::optional<bool> non_holonomic;
+  std::optional<double> heading_min_speed_m_s;
+  std::optional<std::array<double, 2>> rest_thresholds;  // m/s^2, deg/s
+};
+
 struct ReplaySet {
   std::string dir;
   std::string manifest;  // "" when the default layout was used
@@ -77,6 +97,7 @@ struct ReplaySet {
   ImuLogFormat imu_format = ImuLogFormat::kNone;
   std::string imu_tag;
   std::vector<ReplayFault> faults;
+  ReplayInstallation installation;
 };
 
 inline constexpr std::string_view kReplayManifestName = "replay.yaml";
