@@ -52,11 +52,21 @@ if(GICI_REALDATA_SOURCES AND "realdata" IN_LIST GICI_TEST_ROOMS)
 endif()
 
 # gici-fw --profile and tools/profile-report (python3 + matplotlib from Debian).
+# The replay runs in scaled real time; a sanitizer build or an emulator makes
+# the estimator several times slower, so those builds replay at 4x rather than
+# 20x (at 20x an ASan estimator needs about the whole wall time and the
+# receiver ring overflows, as it should: counted).
 if("tools" IN_LIST GICI_TEST_ROOMS AND TARGET gici-fw AND TARGET gici-sim)
+  if(GICI_SANITIZE OR CMAKE_CROSSCOMPILING)
+    set(GICI_PROFILE_TEST_SPEED 4)
+  else()
+    set(GICI_PROFILE_TEST_SPEED 20)
+  endif()
   add_test(NAME tools.profile_report
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/profile_report_test.py
                    $<TARGET_FILE:gici-sim> $<TARGET_FILE:gici-fw>
                    ${CMAKE_SOURCE_DIR}/tools/profile-report
-                   ${CMAKE_CURRENT_BINARY_DIR}/profile_report_test ${CMAKE_CROSSCOMPILING_EMULATOR})
+                   ${CMAKE_CURRENT_BINARY_DIR}/profile_report_test ${GICI_PROFILE_TEST_SPEED}
+                   ${CMAKE_CROSSCOMPILING_EMULATOR})
   set_tests_properties(tools.profile_report PROPERTIES LABELS tools TIMEOUT 600)
 endif()

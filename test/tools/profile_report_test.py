@@ -1,10 +1,11 @@
 """gici-fw --profile and tools/profile-report on a gici-sim folder.
 
 What is simulated: gici-sim's default 220 s open-sky car drive (seed 3, IMU at
-100 Hz), replayed in scaled real time (--speed 20) so that the export thread
-runs on its own and its latency is measured.
+100 Hz), replayed in scaled real time (SPEED: 20, or 4 for sanitizer and
+emulated builds) so that the export thread runs on its own and its latency is
+measured.
 
-    profile_report_test.py GICI_SIM GICI_FW PROFILE_REPORT WORK_DIR [EMULATOR...]
+    profile_report_test.py GICI_SIM GICI_FW PROFILE_REPORT WORK_DIR SPEED [EMULATOR...]
 """
 
 import json
@@ -28,18 +29,18 @@ def run(cmd, **kw):
     return subprocess.run(cmd, capture_output=True, text=True, timeout=600, **kw)
 
 
-def test_profile(gici_sim, gici_fw, report, work, emulator):
+def test_profile(gici_sim, gici_fw, report, work, speed, emulator):
     sim = os.path.join(work, "sim")
     r = run(emulator + [gici_sim, "--seed", "3", "-q", "-o", sim])
     check(r.returncode == 0, f"gici-sim exit {r.returncode}: {r.stderr}")
     profile = os.path.join(work, "profile.json")
-    r = run(emulator + [gici_fw, "--replay", sim, "--speed", "20", "--profile", profile])
+    r = run(emulator + [gici_fw, "--replay", sim, "--speed", speed, "--profile", profile])
     check(r.returncode == 0, f"gici-fw exit {r.returncode}: {r.stderr}")
     with open(profile, encoding="utf-8") as f:
         data = json.load(f)
     check(data.get("format") == "gici-fw profile", "format key")
     lat = data["export_latency"]
-    check(lat["measured"] is True, "latency measured at --speed 20")
+    check(lat["measured"] is True, f"latency measured at --speed {speed}")
     # 100 Hz from the first navigable state (the estimator aligns for about
     # 23 s) to the end of the 220 s drive: about 19 700 samples.
     check(19000 < lat["samples"] < 22000, f"latency samples {lat['samples']}")
@@ -90,11 +91,11 @@ def test_bad_input(report, work):
 
 
 def main():
-    gici_sim, gici_fw, report, work = sys.argv[1:5]
-    emulator = [a for a in sys.argv[5:] if a]
+    gici_sim, gici_fw, report, work, speed = sys.argv[1:6]
+    emulator = [a for a in sys.argv[6:] if a]
     shutil.rmtree(work, ignore_errors=True)
     os.makedirs(work)
-    test_profile(gici_sim, gici_fw, report, work, emulator)
+    test_profile(gici_sim, gici_fw, report, work, speed, emulator)
     test_bad_input(report, work)
     passed = 0 if failures else 1
     print(f"{passed} passed, {1 - passed} failed")
