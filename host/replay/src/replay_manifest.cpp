@@ -53,7 +53,7 @@ struct FaultSpec {
   FaultKind kind;
   std::string_view keys;  // the keys it takes, for messages
 };
-constexpr std::array<FaultSpec, 7> kFaultSpecs{{
+constexpr std::array<FaultSpec, 8> kFaultSpecs{{
     {"gnss_outage", FaultKind::kGnssOutage, "from, to"},
     {"satellite_bias", FaultKind::kSatelliteBias, "sat, metres, from, to"},
     {"uart_garbage", FaultKind::kUartGarbage, "at, bytes, seed"},
@@ -61,6 +61,7 @@ constexpr std::array<FaultSpec, 7> kFaultSpecs{{
     {"pps_loss", FaultKind::kPpsLoss, "from, to"},
     {"clock_step", FaultKind::kClockStep, "at, ns"},
     {"imu_stuck_axis", FaultKind::kImuStuckAxis, "die, axis, from, to"},
+    {"camera_drop", FaultKind::kCameraDrop, "from, to, probability, seed"},
 }};
 
 // Largest number of bytes one uart_garbage / uart_drop item may touch.
@@ -182,7 +183,7 @@ Result<ReplayFault> parse_fault(std::string_view item, std::string_view where) {
   if (spec == nullptr) {
     return make_error(Errc::kInvalidArgument,
                       "{}: unknown fault '{}' (gnss_outage, satellite_bias, uart_garbage, "
-                      "uart_drop, pps_loss, clock_step, imu_stuck_axis)",
+                      "uart_drop, pps_loss, clock_step, imu_stuck_axis, camera_drop)",
                       where, name.substr(0, 40));
   }
   const std::string at = fmt::format("{}: {}", where, spec->name);
@@ -259,6 +260,11 @@ Result<ReplayFault> parse_fault(std::string_view item, std::string_view where) {
       if (*x < 0 || std::floor(*x) != *x || *x > 4e18)
         return make_error(Errc::kInvalidArgument, "{}: seed {} (a whole number >= 0)", at, *x);
       fault.seed = static_cast<std::uint64_t>(*x);
+    } else if (key == "probability") {
+      if (!(*x > 0.0 && *x <= 1.0))
+        return make_error(Errc::kInvalidArgument, "{}: probability {} (above 0, at most 1)", at,
+                          *x);
+      fault.probability = *x;
     } else if (key == "ns") {
       if (*x == 0 || std::abs(*x) >= 5e8 || std::floor(*x) != *x)
         return make_error(Errc::kInvalidArgument,
@@ -399,6 +405,26 @@ Result<ReplaySet> parse_replay_manifest(std::string_view text, std::string_view 
       set.imu = resolve(dir, *v);
     } else if (key == "imu_tag") {
       set.imu_tag = resolve(dir, *v);
+    } else if (key == "camera") {
+      if (!set.camera.empty())
+        return make_error(Errc::kInvalidArgument, "{}: a second 'camera'", where);
+      set.camera = resolve(dir, *v);
+    } else if (key == "camera_exposure_ms") {
+      auto x = number(*v, where, key);
+      if (!x.ok())
+        return x.error();
+      if (!(*x >= 0.1 && *x <= 30.0))
+        return make_error(Errc::kInvalidArgument, "{}: 'camera_exposure_ms' {} is outside 0.1..30",
+                          where, *x);
+      set.camera_exposure_ms = *x;
+    } else if (key == "camera_seed") {
+      auto x = number(*v, where, key);
+      if (!x.ok())
+        return x.error();
+      if (*x < 0 || std::floor(*x) != *x || *x > 4e18)
+        return make_error(Errc::kInvalidArgument, "{}: camera_seed {} (a whole number >= 0)", where,
+                          *x);
+      set.camera_seed = static_cast<std::uint64_t>(*x);
     } else if (key == "imu_format") {
       if (*v == "gici") {
         set.imu_format = ImuLogFormat::kGici;
@@ -413,7 +439,7 @@ Result<ReplaySet> parse_replay_manifest(std::string_view text, std::string_view 
       return make_error(Errc::kInvalidArgument,
                         "{}: unknown key '{}' (obs, nav, imu, imu_format, imu_tag, lever_arm, "
                         "imu_mounting, imu_time_offset, non_holonomic, heading_min_speed, "
-                        "rest_thresholds, faults)",
+                        "rest_thresholds, camera, camera_exposure_ms, camera_seed, faults)",
                         where, key.substr(0, 40));
     }
   }
@@ -468,6 +494,9 @@ Result<ReplaySet> read_replay_dir(const std::string& dir) {
       set.imu = imu;
       set.imu_format = ImuLogFormat::kGici;
     }
+    const std::string camera = resolve(dir, "camera.csv");
+    if (std::filesystem::exists(camera, ec))
+      set.camera = camera;
   }
   const auto check = [&](const std::string& path, std::string_view what) -> Status {
     if (!std::filesystem::exists(path, ec)) {
@@ -482,6 +511,8 @@ Result<ReplaySet> read_replay_dir(const std::string& dir) {
     GICI_RETURN_IF_ERROR(check(set.imu, "IMU"));
   if (!set.imu_tag.empty())
     GICI_RETURN_IF_ERROR(check(set.imu_tag, "IMU time-tag"));
+  if (!set.camera.empty())
+    GICI_RETURN_IF_ERROR(check(set.camera, "camera"));
   return set;
 }
 

@@ -4,6 +4,7 @@
 //   DIR/rover.obs   RINEX observations (required)
 //   DIR/nav.rnx     RINEX navigation (required)
 //   DIR/imu.csv     gici IMU CSV (optional)
+//   DIR/camera.csv  camera frame times (optional; camera_replay.hpp)
 // or a manifest DIR/replay.yaml names the files (paths relative to DIR, or
 // absolute), one "key: value" per line, '#' comments:
 //   obs: SEPT265G.21O
@@ -11,6 +12,9 @@
 //   imu: imu_1934.csv            # optional
 //   imu_format: gins             # gici (default) | gins
 //   imu_tag: imu_1934.csv.tag    # gins only (default: IMU path + ".tag")
+//   camera: camera.csv           # optional: the camera's frame trigger times
+//   camera_exposure_ms: 4        # its exposure (default 4 ms)
+//   camera_seed: 3               # the rendered test pattern's seed (default 1)
 // and the recording's installation, for the navigation (all optional):
 //   lever_arm: [0, -0.05, 0]     # IMU -> antenna in the body frame (m)
 //   imu_mounting: [180, 0, -90]  # roll, pitch, yaw (deg): body = Rz Ry Rx sensor
@@ -33,6 +37,7 @@
 //     - pps_loss: {from: 60, to: 120}         # no PPS edges
 //     - clock_step: {at: 100, ns: 50000}      # the board clock steps
 //     - imu_stuck_axis: {die: gyro, axis: z, from: 60, to: 70}  # BMI088 model
+//     - camera_drop: {from: 60, to: 90, probability: 0.5, seed: 7}  # frames lost
 // Errors name "replay.yaml:line", the fault and the key (unknown kind, an
 // unknown or missing key, a value that is not a number, a window that ends
 // before it starts, a bad satellite).
@@ -59,6 +64,7 @@ enum class FaultKind : std::uint8_t {
   kPpsLoss,
   kClockStep,
   kImuStuckAxis,
+  kCameraDrop,
 };
 [[nodiscard]] std::string_view to_string(FaultKind kind) noexcept;
 
@@ -70,7 +76,8 @@ struct ReplayFault {
   SatId sat;                 // satellite_bias
   double metres = 0.0;       // satellite_bias
   std::size_t bytes = 0;     // uart_garbage / uart_drop
-  std::uint64_t seed = 1;    // uart_garbage
+  std::uint64_t seed = 1;    // uart_garbage, camera_drop
+  double probability = 1.0;  // camera_drop
   std::int64_t step_ns = 0;  // clock_step
   bool gyro = false;         // imu_stuck_axis: the die (false: accel)
   int axis = 0;              // imu_stuck_axis: 0 x, 1 y, 2 z
@@ -96,6 +103,9 @@ struct ReplaySet {
   std::string imu;  // "" = no IMU
   ImuLogFormat imu_format = ImuLogFormat::kNone;
   std::string imu_tag;
+  std::string camera;  // "" = no camera
+  double camera_exposure_ms = 4.0;
+  std::uint64_t camera_seed = 1;
   std::vector<ReplayFault> faults;
   ReplayInstallation installation;
 };
