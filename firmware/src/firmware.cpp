@@ -21,6 +21,7 @@
 #include "gici/drivers/tersus/oem4_message_ids.hpp"
 #include "gici/estimator/gnss/ephemeris_store.hpp"
 #include "gici/fw/backends.hpp"
+#include "gici/replay/camera_replay.hpp"
 #include "gici/replay/imu_replay.hpp"
 #include "gici/replay/receiver_replay.hpp"
 #include "gici/replay/replay_manifest.hpp"
@@ -221,6 +222,15 @@ Firmware::Firmware(const FirmwareConfig& config) : config_(config) {
   pps_thread_.wanted = config.threads.receiver;  // as time-critical as the receiver line
   export_thread_.name = "export";
   export_thread_.wanted = config.threads.exporter;
+  camera_thread_.name = "camera";
+  camera_thread_.wanted = config.threads.imu;  // a sensor thread like the IMU's
+  frontend_thread_.name = "frontend";
+  frontend_thread_.wanted = config.threads.estimator;
+}
+
+const std::vector<CameraFrameRecord>& Firmware::camera_frames() const noexcept {
+  static const std::vector<CameraFrameRecord> kNone;
+  return camera_ ? camera_->frames() : kNone;
 }
 
 const std::vector<EpochSolution>& Firmware::solutions() const noexcept {
@@ -407,6 +417,7 @@ Status Firmware::open_sim_folder(const std::string& dir, sim::SimBackend& backen
     GICI_RETURN_IF_ERROR(open_imu(backend, kReplayStartNs - origin.ns()));
     GICI_RETURN_IF_ERROR(open_navigation(backend, dir, kReplayStartNs - origin.ns()));
   }
+  GICI_RETURN_IF_ERROR(open_camera(backend, *set, kReplayStartNs - origin.ns()));
   return Status::success();
 }
 
@@ -480,6 +491,59 @@ Status Firmware::open_imu(sim::SimBackend& backend, std::int64_t offset_ns) {
     pacer_ = std::make_unique<ImuPacer>(*sim_clock_, imu_progress_ns_, imu_done_, imu_progress_,
                                         imu_slack_ns_);
   }
+  return Status::success();
+}
+
+// The camera stream of a folder (replay.yaml camera): frames triggered at the
+// recording's times; camera_drop faults lose frames on the link. It needs the
+// IMU: a max-speed replay's clock is paced by the IMU thread.
+Status Firmware::open_camera(sim::SimBackend& backend, const replay::ReplaySet& set,
+                             std::int64_t offset_ns) {
+  const auto drop_fault = std::find_if(faults_.begin(), faults_.end(), [](const auto& f) {
+    return f.kind == replay::FaultKind::kCameraDrop;
+  });
+  if (set.camera.empty()) {
+    if (drop_fault != faults_.end())
+      return make_error(Errc::kInvalidArgument, "replay: {}:{}: camera_drop needs a camera stream",
+                        set.manifest, drop_fault->line);
+    return Status::success();
+  }
+  if (!imu_recording_)
+    return make_error(Errc::kInvalidArgument, "replay: {}: the camera needs an IMU log",
+                      set.camera);
+  auto schedule = replay::load_camera_times(set.camera);
+  if (!schedule.ok())
+    return schedule.error().with_context("replay camera");
+  CameraPipeline::Options o;
+  o.source = set.camera;
+  o.exposure_ms = set.camera_exposure_ms;
+  o.pattern_seed = set.camera_seed;
+  o.trigger_ns.reserve(schedule->exposure_start.size());
+  for (const GpsTime& t : schedule->exposure_start)
+    o.trigger_ns.push_back(t.ns() + offset_ns);
+  const GpsTime zero = GpsTime::from_ns(fault_zero_board_ns_ - offset_ns);
+  for (const replay::ReplayFault& f : faults_) {
+    if (f.kind == replay::FaultKind::kCameraDrop)
+      replay::mark_lost_frames(*schedule, zero, f.from_s, f.to_s, f.probability, f.seed, o.lost);
+  }
+  o.lossless = lockstep_;
+  if (pacer_) {
+    const ImuPacer* pacer = pacer_.get();
+    o.bound = [pacer](std::int64_t timeout_ns, const std::atomic<bool>& cancelled,
+                      std::int64_t reached) {
+      return pacer->bounded_timeout(timeout_ns, cancelled, reached);
+    };
+  }
+  o.wake = [this] {
+    caught_up_.notify();
+    if (pacer_)
+      pacer_->wake();
+  };
+  auto camera = CameraPipeline::create(backend, *sim_clock_, std::move(o));
+  if (!camera.ok())
+    return camera.error();
+  camera_ = std::move(*camera);
+  report_.camera = camera_->report();
   return Status::success();
 }
 
@@ -924,6 +988,8 @@ Status Firmware::run() {
       end_pps_when_inputs_end();
     });
   }
+  if (camera_)
+    camera_->start(camera_thread_, frontend_thread_);
   std::thread pps_thread;
   if (pps_) {
     pps_thread = start_thread(pps_thread_, [this] { pps_loop(); });
@@ -958,6 +1024,8 @@ Status Firmware::run() {
   estimator.join();
   if (export_thread.joinable())
     export_thread.join();
+  if (camera_)
+    camera_->join();
   if (status_line_)
     status_line_->flush();  // the estimator thread has ended
   if (receiver_status.ok() && !imu_status.ok())
@@ -987,7 +1055,8 @@ void Firmware::wait_for_catch_up(std::int64_t progress) {
                     rx_progress_ns_.load(std::memory_order_acquire) >= progress;
     const bool pps = !pps_ || pps_done_.load(std::memory_order_acquire) ||
                      pps_progress_ns_.load(std::memory_order_acquire) >= progress;
-    if ((rx && pps) || stop_requested_.load(std::memory_order_acquire)) {
+    const bool camera = !camera_ || camera_->reached(progress);
+    if ((rx && pps && camera) || stop_requested_.load(std::memory_order_acquire)) {
       caught_up_.cancel_wait();
       return;
     }
@@ -1038,6 +1107,8 @@ void Firmware::request_stop(std::string_view reason) {
     pps_->cancel();
   if (export_)
     export_->stop();
+  if (camera_)
+    camera_->stop();
   caught_up_.notify();
 }
 
@@ -1101,6 +1172,14 @@ void Firmware::collect_report(double wall_seconds) {
     const std::int64_t cpu_ns = t->cpu_ns.load();
     if (cpu_ns >= 0)
       report_.thread_cpu.push_back({t->name, static_cast<double>(cpu_ns) * 1e-9});
+  }
+  if (camera_) {
+    report_.camera = camera_->report();
+    for (const ThreadSetup* t : {&camera_thread_, &frontend_thread_}) {
+      const std::int64_t cpu_ns = t->cpu_ns.load();
+      if (cpu_ns >= 0)
+        report_.thread_cpu.push_back({t->name, static_cast<double>(cpu_ns) * 1e-9});
+    }
   }
   report_.receiver_realtime = receiver_thread_.realtime_applied.load();
   report_.estimator_realtime = estimator_thread_.realtime_applied.load();

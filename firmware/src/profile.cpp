@@ -178,6 +178,13 @@ void drops(Json& j, const FirmwareReport& r) {
     drop(j, "export", "NMEA sink errors", e.nmea_sink_errors);
     drop(j, "export", "CAN sink errors", e.can_sink_errors);
   }
+  if (r.camera.present) {
+    const CameraReport& c = r.camera;
+    drop(j, "camera", "frames lost on the link (camera_drop)", c.lost_link);
+    drop(j, "camera", "frames without a free capture buffer", c.capture_dropped);
+    drop(j, "camera", "camera ring full", c.reader.dropped_ring_full);
+    drop(j, "frontend", "frames released unseen (late)", c.sink.dropped_late);
+  }
   j.close(']');
 }
 
@@ -233,6 +240,10 @@ std::string format_profile_json(const FirmwareReport& r) {
          r.nav.export_ring_high_water, r.nav.export_ring_overflow);
     ring(j, "pps", r.nav.pps_ring_capacity, r.nav.pps_ring_pushed, r.nav.pps_ring_high_water,
          r.nav.pps_ring_overflow);
+  }
+  if (r.camera.present) {
+    ring(j, "camera", r.camera.ring_capacity, r.camera.ring_pushed, r.camera.ring_high_water,
+         r.camera.ring_overflow);
   }
   j.close(']');
 

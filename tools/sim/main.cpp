@@ -15,7 +15,8 @@ int main(int argc, char** argv) {
   CLI::App app{
       "gici-sim: simulates a car drive with an IMU and a GNSS rover and base receiving the real "
       "satellites of a navigation file; writes rover.obs, base.obs, nav.rnx (RINEX 3.04), "
-      "imu.csv, truth.pos, truth.csv, scenario.yaml and the precise products of the simulated "
+      "imu.csv, truth.pos, truth.csv, scenario.yaml (with a camera: camera.csv and replay.yaml) "
+      "and the precise products of the simulated "
       "orbits and clocks (sim.sp3, sim.clk) into the output folder. The same "
       "scenario and seed give identical files."};
   std::string config_path;
@@ -26,6 +27,8 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 0;
   bool seed_given = false;
   double rate_hz = 0.0;
+  double gnss_rate_hz = 0.0;
+  double camera_rate_hz = -1.0;
   bool noise_free = false;
   bool quiet = false;
   bool print = false;
@@ -47,6 +50,10 @@ int main(int argc, char** argv) {
       },
       "random seed");
   app.add_option("--imu-rate", rate_hz, "IMU rate (Hz)");
+  app.add_option("--gnss-rate", gnss_rate_hz, "GNSS observation rate: 1, 2, 5 or 10 Hz");
+  app.add_option("--camera-rate", camera_rate_hz,
+                 "camera frames (Hz, 1..40): camera.csv and replay.yaml for gici-fw; 0: none "
+                 "(default)");
   app.add_flag("--noise-free", noise_free,
                "no IMU errors, no GNSS noise, multipath or cycle slips (atmosphere kept)");
   app.add_flag("--print-config", print, "print the resolved scenario YAML and exit");
@@ -84,6 +91,15 @@ int main(int argc, char** argv) {
     config->seed = seed;
   if (rate_hz > 0.0)
     config->trajectory.rate_hz = rate_hz;
+  if (gnss_rate_hz != 0.0) {
+    if (gnss_rate_hz != 1.0 && gnss_rate_hz != 2.0 && gnss_rate_hz != 5.0 && gnss_rate_hz != 10.0) {
+      std::cerr << "gici-sim: --gnss-rate " << gnss_rate_hz << ": 1, 2, 5 or 10 Hz\n";
+      return 1;
+    }
+    config->gnss_interval_s = 1.0 / gnss_rate_hz;
+  }
+  if (camera_rate_hz >= 0.0)
+    config->camera_rate_hz = camera_rate_hz;
   if (noise_free) {
     config->imu.enabled = false;
     config->gnss.noise = false;

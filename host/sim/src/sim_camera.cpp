@@ -50,6 +50,25 @@ Status SimCamera::push_frame(std::int64_t t_ns, std::span<const std::uint8_t> pi
   return Status::success();
 }
 
+Status SimCamera::lose_frame(std::int64_t t_ns) {
+  std::lock_guard lock(mutex_);
+  if (next_sequence_ > 0 && t_ns < last_pushed_ns_) {
+    return make_error(Errc::kInvalidArgument, "{}: lost frame at {} ns before previous at {} ns",
+                      name_, t_ns, last_pushed_ns_);
+  }
+  last_pushed_ns_ = t_ns;
+  ++next_sequence_;
+  lost_.fetch_add(1);
+  return Status::success();
+}
+
+std::size_t SimCamera::free_buffers() const {
+  std::lock_guard lock(mutex_);
+  return static_cast<std::size_t>(
+      std::count_if(buffers_.begin(), buffers_.end(),
+                    [](const Buffer& b) { return b.state == BufferState::kFree; }));
+}
+
 void SimCamera::close_input() {
   {
     std::lock_guard lock(mutex_);

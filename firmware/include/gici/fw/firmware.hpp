@@ -31,6 +31,7 @@
 #include "gici/core/wake_signal.hpp"
 #include "gici/drivers/tersus/oem4_decoder.hpp"
 #include "gici/drivers/uart_stream/uart_stream_reader.hpp"
+#include "gici/fw/camera_pipeline.hpp"
 #include "gici/fw/export_stage.hpp"
 #include "gici/fw/gnss_stream_stage.hpp"
 #include "gici/fw/imu_stage.hpp"
@@ -51,6 +52,7 @@ namespace gici::replay {
 struct ImuRecording;
 struct ReplayFault;
 struct ReplayInstallation;
+struct ReplaySet;
 class ImuReplayTruth;
 }  // namespace gici::replay
 
@@ -174,6 +176,7 @@ struct FirmwareReport {
   SppStageCounts spp;
   ImuReport imu;
   NavReport nav;
+  CameraReport camera;  // replay folders with a camera stream
   bool receiver_realtime = false;
   bool estimator_realtime = false;
   bool memory_locked = false;
@@ -213,6 +216,8 @@ class Firmware {
   [[nodiscard]] const std::vector<EpochSolution>& solutions() const noexcept;
   // The GNSS/INS solution at each GNSS epoch given to it (empty without an IMU).
   [[nodiscard]] const std::vector<NavEpoch>& navigation() const noexcept;
+  // What the camera's frontend recorded of each frame (empty without a camera).
+  [[nodiscard]] const std::vector<CameraFrameRecord>& camera_frames() const noexcept;
 
   // Whether this run has the IMU-rate export with its sinks kept (a simulated
   // run of a folder with an IMU log).
@@ -230,6 +235,8 @@ class Firmware {
   Status open_sim(const std::string& default_replay);
   Status open_sim_folder(const std::string& dir, sim::SimBackend& backend, sim::SimUart& uart);
   Status open_imu(sim::SimBackend& backend, std::int64_t offset_ns);
+  Status open_camera(sim::SimBackend& backend, const replay::ReplaySet& set,
+                     std::int64_t offset_ns);
   void estimator_loop();
   void pps_loop();
   void end_pps_when_inputs_end();
@@ -312,6 +319,10 @@ class Firmware {
   ThreadSetup receiver_thread_;
   ThreadSetup estimator_thread_;
   ThreadSetup imu_thread_;
+  // The camera (replay folders with a camera stream): camera and frontend threads.
+  std::unique_ptr<CameraPipeline> camera_;
+  ThreadSetup camera_thread_;
+  ThreadSetup frontend_thread_;
   std::atomic<bool> producer_done_{false};
   std::atomic<bool> stop_requested_{false};
   char stop_reason_[32] = {};

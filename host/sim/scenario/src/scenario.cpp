@@ -73,6 +73,13 @@ rinex::ObsHeader obs_header(const std::vector<SignalSet>& sets, const std::strin
 
 Result<ScenarioSummary> run_scenario(const ScenarioConfig& config, const std::string& out_dir,
                                      const Progress& progress) {
+  if (config.camera_rate_hz != 0.0 &&
+      !(config.camera_rate_hz >= 1.0 && config.camera_rate_hz <= 40.0))
+    return make_error(Errc::kOutOfRange, "camera rate {} Hz outside 1 .. 40 Hz (0: no camera)",
+                      config.camera_rate_hz);
+  if (!(config.camera_exposure_ms >= 0.1 && config.camera_exposure_ms <= 20.0))
+    return make_error(Errc::kOutOfRange, "camera exposure {} ms outside 0.1 .. 20 ms",
+                      config.camera_exposure_ms);
   if (!(config.gnss_interval_s >= 0.05 && config.gnss_interval_s <= 60.0))
     return make_error(Errc::kOutOfRange, "gnss interval {} s outside 0.05 .. 60 s",
                       config.gnss_interval_s);
@@ -300,6 +307,38 @@ Result<ScenarioSummary> run_scenario(const ScenarioConfig& config, const std::st
                                               t0 + Duration::from_seconds(tr.duration_s()),
                                               path("sim.sp3"), path("sim.clk")));
 
+  if (config.camera_rate_hz > 0.0) {
+    // The board triggers the camera on the GPS grid from the start: frame k's
+    // exposure begins at t0 + k / rate (ns-exact), while inside the drive.
+    auto f = open_out(path("camera.csv"));
+    if (!f.ok())
+      return f.error();
+    std::string text = fmt::format(
+        "# gici camera frames: exposure start of each frame (the trigger to the MT9V034, "
+        "752x480 GREY, snapshot mode), {} Hz, exposure {} ms\n"
+        "gps_week,gps_tow_s\n",
+        config.camera_rate_hz, config.camera_exposure_ms);
+    const double last_s = tr.duration_s() - 1.0;  // the frame's readout inside the IMU log
+    for (std::int64_t k = 0;; ++k) {
+      const std::int64_t offset_ns = static_cast<std::int64_t>(
+          std::llround(static_cast<double>(k) * 1e9 / config.camera_rate_hz));
+      if (static_cast<double>(offset_ns) * 1e-9 > last_s)
+        break;
+      const GpsTime t = t0 + Duration::from_ns(offset_ns);
+      text += fmt::format("{},{:.9f}\n", t.week(), t.tow_s());
+    }
+    GICI_RETURN_IF_ERROR(write_all(f->get(), text, path("camera.csv")));
+    auto m = open_out(path("replay.yaml"));
+    if (!m.ok())
+      return m.error();
+    GICI_RETURN_IF_ERROR(write_all(
+        m->get(),
+        fmt::format("# gici-sim replay manifest (gici-fw --replay DIR)\nobs: rover.obs\nnav: "
+                    "nav.rnx\nimu: imu.csv\ncamera: camera.csv\ncamera_exposure_ms: {}\n"
+                    "camera_seed: {}\n",
+                    config.camera_exposure_ms, config.seed),
+        path("replay.yaml")));
+  }
   {
     auto f = open_out(path("scenario.yaml"));
     if (!f.ok())

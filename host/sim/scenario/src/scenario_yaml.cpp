@@ -225,6 +225,9 @@ std::string format_scenario_yaml(const ScenarioConfig& c, const ImuDraws* draws)
   line(fmt::format("  accel_scale_ppm: {}", i.accel_scale_ppm));
   line(fmt::format("  jitter_s: {}", i.jitter_s));
   line(fmt::format("lever_arm_b_m: {}", vec3(c.lever_arm_b_m)));
+  line("camera:");
+  line(fmt::format("  rate_hz: {}", c.camera_rate_hz));
+  line(fmt::format("  exposure_ms: {}", c.camera_exposure_ms));
   const GnssErrorConfig& g = c.gnss;
   line("gnss:");
   line(fmt::format("  interval_s: {}", c.gnss_interval_s));
@@ -291,7 +294,7 @@ Result<ScenarioConfig> parse_scenario_yaml(std::string_view text, std::string_vi
   try {
     if (!r.keys(root, "the scenario",
                 {"seed", "nav_file", "start", "trajectory", "imu", "lever_arm_b_m", "gnss",
-                 "base_offset_enu_m", "scene", "drawn"}))
+                 "base_offset_enu_m", "scene", "drawn", "camera"}))
       return r.error.error();
     r.get(root, "seed", c.seed) && r.get(root, "nav_file", c.nav_file) &&
         r.get_time(root, "start", c.start) && r.get_vec3(root, "lever_arm_b_m", c.lever_arm_b_m) &&
@@ -315,6 +318,10 @@ Result<ScenarioConfig> parse_scenario_yaml(std::string_view text, std::string_vi
         if (t["segments"])
           r.segments(t["segments"], tc.segments);
       }
+    }
+    if (const YAML::Node n = root["camera"]; n && r.error.ok()) {
+      r.keys(n, "camera", {"rate_hz", "exposure_ms"}) && r.get(n, "rate_hz", c.camera_rate_hz) &&
+          r.get(n, "exposure_ms", c.camera_exposure_ms);
     }
     if (const YAML::Node n = root["imu"]; n && r.error.ok()) {
       ImuErrorConfig& i = c.imu;

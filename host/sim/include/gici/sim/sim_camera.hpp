@@ -33,6 +33,12 @@ class SimCamera final : public hal::CameraSource {
   // After the queued frames, next_frame() returns Errc::kEndOfStream.
   void close_input();
   [[nodiscard]] std::uint64_t dropped_frames() const noexcept { return dropped_.load(); }
+  // A frame lost before the capture (a link fault): its sequence number is
+  // used up, so the reader sees the gap; counted by lost_frames().
+  Status lose_frame(std::int64_t t_ns);
+  [[nodiscard]] std::uint64_t lost_frames() const noexcept { return lost_.load(); }
+  // Buffers neither queued nor lent out.
+  [[nodiscard]] std::size_t free_buffers() const;
 
   Status start() override;
   Status stop() override;
@@ -66,6 +72,7 @@ class SimCamera final : public hal::CameraSource {
   bool started_ = false;
   bool input_closed_ = false;
   std::atomic<std::uint64_t> dropped_{0};
+  std::atomic<std::uint64_t> lost_{0};
   std::atomic<bool> cancelled_{false};
   std::atomic<std::uint64_t> generation_{0};
 };

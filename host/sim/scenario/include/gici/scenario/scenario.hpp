@@ -14,6 +14,11 @@
 //                        IMU rate
 //   scenario.yaml        every parameter used, seed included, and the drawn
 //                        IMU biases; loading it repeats the run
+//   camera.csv,          with a camera (camera_rate_hz > 0): the exposure start
+//   replay.yaml          of each frame (GPS week, seconds), the board's trigger
+//                        times from the first epoch on; the replay manifest
+//                        naming every file, the exposure and the seed of the
+//                        MT9V034 model's test pattern (docs/formats.md)
 // Two runs of one configuration write identical bytes.
 #pragma once
 
@@ -47,7 +52,9 @@ struct ScenarioConfig {
   ClockConfig rover_clock;
   ClockConfig base_clock{1.5e-4, -2.0e-8, 2e-19, 2e-20};
   Eigen::Vector3d base_offset_enu_m{2400.0, 1800.0, 15.0};  // from the start point
-  SceneProfile scene;  // the rover's; the base is always open sky
+  SceneProfile scene;           // the rover's; the base is always open sky
+  double camera_rate_hz = 0.0;  // 0: no camera; else 1..40 (snapshot frames)
+  double camera_exposure_ms = 4.0;
 };
 
 // The default: a 5-minute drive near Kamakura (35.31 N, 139.53 E) at the

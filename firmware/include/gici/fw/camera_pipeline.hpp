@@ -1,0 +1,126 @@
+// The camera of a replay folder (replay.yaml camera): the MT9V034 in
+// snapshot mode, triggered at the recording's frame times (board time), its
+// driver on the simulated I2C bus, the capture (SimCamera, 4 buffers of
+// 752x480 GREY), and two threads:
+//
+//   camera thread:    CameraReader (camera_stage.hpp): frame -> exposure-mid
+//                     time -> CameraRing (SPSC); the driver's health check
+//                     after each frame
+//   frontend thread:  CameraFrameSink: takes each frame, records its
+//                     exposure-mid time and the mean of its pixels, releases
+//                     it. This is where the visual frontend will take the
+//                     frames; today it only checks and counts them.
+//
+// Drops by cause: lost on the link (the camera_drop fault; the reader sees
+// the sequence gap), no free capture buffer (real time only; a lossless
+// replay holds the frame back instead), ring full, released unseen by the
+// frontend (late). Everything is allocated in create(); the frame records
+// are kept in a store sized for the schedule.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "gici/core/result.hpp"
+#include "gici/core/wake_signal.hpp"
+#include "gici/fw/camera_stage.hpp"
+#include "gici/fw/threads.hpp"
+#include "gici/mt9v034/mt9v034.hpp"
+#include "gici/sim/sim_triggered_camera.hpp"
+
+namespace gici::sim {
+class SimBackend;
+}  // namespace gici::sim
+
+namespace gici::fw {
+
+struct CameraReport {
+  bool present = false;
+  std::string source;  // the frame-time file
+  std::string sensor;  // what the driver set up
+  bool lossless = false;
+  std::uint64_t scheduled = 0;        // frames in the recording
+  std::uint64_t triggered = 0;        // exposure pulses given to the sensor
+  std::uint64_t lost_link = 0;        // camera_drop fault: never captured
+  std::uint64_t capture_dropped = 0;  // no free capture buffer
+  CameraReaderStats reader;
+  CameraSinkCounts sink;
+  mt9v034::Mt9v034Counters driver;
+  std::string driver_state;
+  std::size_t ring_capacity = 0;
+  std::uint64_t ring_pushed = 0;
+  std::uint64_t ring_overflow = 0;
+  std::size_t ring_high_water = 0;
+  double mean_intensity = 0.0;   // over the frames taken, of each frame's pixel mean
+  std::uint64_t mid_errors = 0;  // exposure-mid not at trigger + exposure / 2
+};
+
+// What the frontend recorded of one frame.
+struct CameraFrameRecord {
+  std::uint64_t sequence = 0;
+  std::int64_t exposure_mid_ns = 0;
+  double mean_intensity = 0.0;
+};
+
+class CameraPipeline {
+ public:
+  struct Options {
+    std::string source;
+    std::vector<std::int64_t> trigger_ns;  // exposure starts, board time
+    std::vector<bool> lost;                // per frame (empty: none)
+    double exposure_ms = 4.0;
+    std::uint64_t pattern_seed = 1;
+    bool lossless = false;
+    sim::SimTriggeredCamera::Bound bound;  // lossless replay: waits held to the other inputs
+    std::function<void()> wake;
+    std::size_t ring_frames = 8;
+  };
+  // Adds the sensor model to `backend` ("camera_i2c", "camera"), brings the
+  // driver up (on the calling thread: nothing else moves the clock yet).
+  static Result<std::unique_ptr<CameraPipeline>> create(sim::SimBackend& backend,
+                                                        sim::SimClock& clock, Options options);
+  ~CameraPipeline();
+
+  void start(ThreadSetup& camera_thread, ThreadSetup& frontend_thread);
+  void stop();  // any thread
+  void join();
+  // Lockstep: the camera has played its schedule up to t_ns (or ended).
+  [[nodiscard]] bool reached(std::int64_t t_ns) const noexcept;
+  [[nodiscard]] CameraReport report() const;
+  [[nodiscard]] const std::vector<CameraFrameRecord>& frames() const noexcept { return frames_; }
+  [[nodiscard]] Status status() const { return status_; }
+
+ private:
+  CameraPipeline() = default;
+  void frontend_loop();
+
+  Options options_;
+  std::shared_ptr<sim::SimMt9v034> model_;
+  std::shared_ptr<sim::SimCamera> capture_;
+  std::unique_ptr<hal::I2cDevice> i2c_;
+  std::unique_ptr<mt9v034::Mt9v034> sensor_;
+  std::unique_ptr<sim::SimTriggeredCamera> camera_;
+  std::unique_ptr<CameraRing> ring_;
+  WakeSignal data_ready_;
+  WakeSignal released_;
+  std::unique_ptr<CameraReader> reader_;
+  std::unique_ptr<CameraFrameSink> sink_;
+  std::atomic<bool> reader_done_{false};
+  std::vector<CameraFrameRecord> frames_;
+  double intensity_sum_ = 0.0;
+  std::uint64_t mid_errors_ = 0;
+  std::int64_t expected_offset_ns_ = 0;  // exposure_ns / 2
+  std::size_t next_expected_ = 0;
+  Status status_;
+  std::thread camera_thread_;
+  std::thread frontend_thread_;
+};
+
+[[nodiscard]] std::string format_camera_report(const CameraReport& c);
+
+}  // namespace gici::fw

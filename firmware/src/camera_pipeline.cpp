@@ -1,0 +1,188 @@
+#include "gici/fw/camera_pipeline.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <utility>
+
+#include "gici/hal/board.hpp"
+#include "gici/sim/sim_backend.hpp"
+
+namespace gici::fw {
+namespace {
+
+// The camera thread's wait (board time): a stop request is seen at least this often.
+constexpr std::int64_t kCameraWaitTimeoutNs = 200'000'000;
+
+}  // namespace
+
+CameraPipeline::~CameraPipeline() {
+  stop();
+  join();
+}
+
+Result<std::unique_ptr<CameraPipeline>> CameraPipeline::create(sim::SimBackend& backend,
+                                                               sim::SimClock& clock,
+                                                               Options options) {
+  if (options.trigger_ns.empty())
+    return make_error(Errc::kInvalidArgument, "camera: {}: no frames", options.source);
+  std::unique_ptr<CameraPipeline> p(new CameraPipeline());
+  mt9v034::Mt9v034Config config;
+  config.mode = mt9v034::OperatingMode::kSnapshot;
+  const double row_px = static_cast<double>(config.width_px + config.hblank_px);
+  config.coarse_shutter_rows = static_cast<std::uint16_t>(
+      std::lround(options.exposure_ms * 1e-3 * config.pixel_clock_hz / row_px));
+  GICI_RETURN_IF_ERROR(mt9v034::validate(config));
+
+  sim::SimMt9v034Config model_config;
+  model_config.pattern_seed = options.pattern_seed;
+  model_config.pixel_clock_hz = config.pixel_clock_hz;
+  p->model_ = std::make_shared<sim::SimMt9v034>(clock, model_config);
+  GICI_RETURN_IF_ERROR(backend.add_i2c_model("camera_i2c", p->model_));
+  auto capture = backend.add_camera("camera");
+  if (!capture.ok())
+    return capture.error().with_context("camera");
+  p->capture_ = std::move(*capture);
+  auto i2c = backend.open_i2c("camera_i2c");
+  if (!i2c.ok())
+    return i2c.error().with_context("camera");
+  p->i2c_ = std::move(*i2c);
+  auto sensor = mt9v034::Mt9v034::probe(*p->i2c_, clock, config);
+  if (!sensor.ok())
+    return sensor.error().with_context("camera");
+  p->sensor_ = std::move(*sensor);
+  const mt9v034::FrameTiming timing = p->sensor_->frame_timing();
+  p->expected_offset_ns_ = timing.exposure_ns / 2;
+
+  p->camera_ = std::make_unique<sim::SimTriggeredCamera>(
+      clock, p->model_, p->capture_, options.trigger_ns, options.lost, options.lossless,
+      options.bound, options.wake);
+  GICI_RETURN_IF_ERROR(p->camera_->start());
+  p->ring_ = std::make_unique<CameraRing>(options.ring_frames);
+  p->reader_ = std::make_unique<CameraReader>(*p->camera_, *p->ring_, p->data_ready_, p->released_,
+                                              timing, p->sensor_.get());
+  // Lossless: the frontend takes every frame (the capture waits for buffers
+  // instead); in real time it takes the newest of a backlog of two.
+  p->sink_ = std::make_unique<CameraFrameSink>(*p->ring_, *p->camera_, p->released_,
+                                               options.lossless ? options.ring_frames : 2);
+  p->frames_.reserve(options.trigger_ns.size());
+  p->options_ = std::move(options);
+  return p;
+}
+
+void CameraPipeline::start(ThreadSetup& camera_thread, ThreadSetup& frontend_thread) {
+  camera_thread_ = start_thread(camera_thread, [this] {
+    status_ = reader_->run(kCameraWaitTimeoutNs);
+    reader_done_.store(true, std::memory_order_release);
+    data_ready_.notify();
+    if (options_.wake)
+      options_.wake();
+  });
+  frontend_thread_ = start_thread(frontend_thread, [this] { frontend_loop(); });
+}
+
+void CameraPipeline::frontend_loop() {
+  for (;;) {
+    const WakeSignal::Ticket ticket = data_ready_.prepare_wait();
+    const bool done = reader_done_.load(std::memory_order_acquire);
+    CameraFrame frame;
+    if (sink_->take(frame)) {
+      data_ready_.cancel_wait();
+      std::uint64_t sum = 0;
+      const hal::FrameView& v = frame.view;
+      for (std::uint32_t y = 0; y < v.height_px; ++y) {
+        const std::uint8_t* row = v.pixels.data() + std::size_t{y} * v.stride_bytes;
+        for (std::uint32_t x = 0; x < v.width_px; ++x)
+          sum += row[x];
+      }
+      const double pixels = static_cast<double>(v.width_px) * v.height_px;
+      const double mean = pixels > 0 ? static_cast<double>(sum) / pixels : 0.0;
+      // The frame's exposure-mid time against its trigger in the schedule
+      // (an independent check of the stamp conversion).
+      if (frame.sequence < options_.trigger_ns.size()) {
+        const std::int64_t want = options_.trigger_ns[frame.sequence] + expected_offset_ns_;
+        if (std::llabs(frame.exposure_mid_ns - want) > 2)
+          ++mid_errors_;
+      } else {
+        ++mid_errors_;
+      }
+      if (frames_.size() < frames_.capacity())
+        frames_.push_back({frame.sequence, frame.exposure_mid_ns, mean});
+      intensity_sum_ += mean;
+      (void)sink_->release(frame);
+      continue;
+    }
+    if (done) {
+      data_ready_.cancel_wait();
+      break;
+    }
+    data_ready_.wait(ticket);
+  }
+}
+
+void CameraPipeline::stop() {
+  if (reader_)
+    reader_->stop();
+  data_ready_.notify();
+}
+
+void CameraPipeline::join() {
+  if (camera_thread_.joinable())
+    camera_thread_.join();
+  if (frontend_thread_.joinable())
+    frontend_thread_.join();
+}
+
+bool CameraPipeline::reached(std::int64_t t_ns) const noexcept {
+  return reader_done_.load(std::memory_order_acquire) || camera_->done() ||
+         camera_->progress_ns() >= t_ns;
+}
+
+CameraReport CameraPipeline::report() const {
+  CameraReport c;
+  c.present = true;
+  c.source = options_.source;
+  const mt9v034::FrameTiming& t = sensor_->frame_timing();
+  c.sensor = fmt::format("MT9V034 752x480 GREY, snapshot mode, exposure {:.3f} ms, pattern seed {}",
+                         static_cast<double>(t.exposure_ns) * 1e-6, options_.pattern_seed);
+  c.lossless = options_.lossless;
+  c.scheduled = camera_->scheduled();
+  c.triggered = camera_->triggered();
+  c.lost_link = camera_->lost();
+  c.capture_dropped = camera_->capture_dropped();
+  c.reader = reader_->stats();
+  c.sink = sink_->counts();
+  c.driver = sensor_->counters();
+  c.driver_state = std::string(mt9v034::state_name(sensor_->state()));
+  c.ring_capacity = ring_->capacity();
+  c.ring_pushed = ring_->pushed_count();
+  c.ring_overflow = ring_->overflow_count();
+  c.ring_high_water = ring_->high_water();
+  c.mean_intensity = c.sink.taken > 0 ? intensity_sum_ / static_cast<double>(c.sink.taken) : 0.0;
+  c.mid_errors = mid_errors_;
+  return c;
+}
+
+std::string format_camera_report(const CameraReport& c) {
+  if (!c.present)
+    return {};
+  std::string out;
+  out += fmt::format("camera: {} ({}), {}\n", c.source, c.sensor,
+                     c.lossless ? "lossless" : "real time");
+  out += fmt::format(
+      "camera: {} frames scheduled, {} triggered, {} read, {} taken by the frontend (mean "
+      "intensity {:.1f}, {} exposure-mid errors)\n",
+      c.scheduled, c.triggered, c.reader.frames, c.sink.taken, c.mean_intensity, c.mid_errors);
+  out += fmt::format(
+      "camera drops: {} lost on the link (fault), {} no free capture buffer, {} sequence gaps "
+      "seen, {} ring full, {} late (released unseen)\n",
+      c.lost_link, c.capture_dropped, c.reader.dropped_sensor, c.reader.dropped_ring_full,
+      c.sink.dropped_late);
+  out += fmt::format(
+      "camera ring: capacity {}, pushed {}, high water {}, overflow {}; driver {}, {} health "
+      "reads, {} faults\n",
+      c.ring_capacity, c.ring_pushed, c.ring_high_water, c.ring_overflow, c.driver_state,
+      c.driver.verify_reads, c.driver.faulty_checks);
+  return out;
+}
+
+}  // namespace gici::fw
