@@ -377,7 +377,9 @@ Status Firmware::open_sim_folder(const std::string& dir, sim::SimBackend& backen
       options.biases.push_back({f.sat, f.metres, fault_gps(f.from_s), fault_gps(f.to_s)});
     const bool timing_fault = f.kind == replay::FaultKind::kPpsLoss ||
                               f.kind == replay::FaultKind::kClockStep ||
-                              f.kind == replay::FaultKind::kImuStuckAxis;
+                              f.kind == replay::FaultKind::kImuStuckAxis ||
+                              f.kind == replay::FaultKind::kImuFifoOverflow ||
+                              f.kind == replay::FaultKind::kImuSaturation;
     if (timing_fault && !imu_recording_) {
       return make_error(Errc::kInvalidArgument,
                         "replay: {}:{}: {} needs an IMU log (PPS and BMI088 run with navigation)",
@@ -425,8 +427,30 @@ Status Firmware::open_imu(sim::SimBackend& backend, std::int64_t offset_ns) {
   const replay::ImuRecording& rec = *imu_recording_;
   imu_truth_ = std::make_unique<replay::ImuReplayTruth>(rec, offset_ns);
   const replay::ImuReplayTruth* truth = imu_truth_.get();
-  imu_model_ = std::make_unique<sim::SimBmi088>(
-      *sim_clock_, [truth](std::int64_t t_ns) { return truth->at(t_ns); });
+  // imu_saturation: the model's input on one axis replaced over a window (a
+  // shock the mount passes to the sensor, not to the vehicle's path).
+  struct InputOverride {
+    bool gyro;
+    std::size_t axis;
+    std::int64_t begin_ns, end_ns;
+    double value;  // m/s^2 or rad/s
+  };
+  std::vector<InputOverride> overrides;
+  for (const replay::ReplayFault& f : faults_) {
+    if (f.kind == replay::FaultKind::kImuSaturation)
+      overrides.push_back({f.gyro, static_cast<std::size_t>(f.axis),
+                           fault_zero_board_ns_ + Duration::from_seconds(f.from_s).ns(),
+                           fault_zero_board_ns_ + Duration::from_seconds(f.to_s).ns(),
+                           f.gyro ? f.value * kDegToRad : f.value});
+  }
+  imu_model_ = std::make_unique<sim::SimBmi088>(*sim_clock_, [truth, overrides](std::int64_t t_ns) {
+    sim::ImuTruth in = truth->at(t_ns);
+    for (const InputOverride& o : overrides) {
+      if (t_ns >= o.begin_ns && t_ns < o.end_ns)
+        (o.gyro ? in.angular_rate_rad_s : in.specific_force_m_s2)[o.axis] = o.value;
+    }
+    return in;
+  });
   std::array<bool, 2> die_stuck{};
   for (const replay::ReplayFault& f : faults_) {
     if (f.kind != replay::FaultKind::kImuStuckAxis)
@@ -463,6 +487,21 @@ Status Firmware::open_imu(sim::SimBackend& backend, std::int64_t offset_ns) {
       std::make_unique<ImuReader>(*imu_, *imu_ring_, data_ready_, imu_space_,
                                   lossless ? ImuFullRingPolicy::kWait : ImuFullRingPolicy::kDrop,
                                   truth->begin_board_ns(), truth->end_board_ns());
+  bool held = false;
+  for (const replay::ReplayFault& f : faults_) {
+    if (f.kind != replay::FaultKind::kImuFifoOverflow)
+      continue;
+    if (held)
+      return make_error(Errc::kUnsupported, "replay: line {}: one imu_fifo_overflow per replay",
+                        f.line);
+    held = true;
+    // Held in steps of one gyro watermark, so a lockstep replay's receiver
+    // keeps pace with the IMU thread's progress.
+    const std::int64_t begin_ns = fault_zero_board_ns_ + Duration::from_seconds(f.from_s).ns();
+    imu_reader_->set_hold(
+        *sim_clock_, begin_ns, begin_ns + Duration::from_seconds(f.pause_s).ns(),
+        static_cast<std::int64_t>(1e9 * imu_config.gyro_watermark_frames / imu_config.gyro_odr_hz));
+  }
   if (installation_ && installation_->imu_mounting_deg) {
     // body = Rz(yaw) Ry(pitch) Rx(roll) sensor, as gici-pos --imu-mounting.
     const std::array<double, 3>& rpy = *installation_->imu_mounting_deg;

@@ -1,5 +1,6 @@
 #include "gici/fw/imu_stage.hpp"
 
+#include <algorithm>
 #include <span>
 
 namespace gici::fw {
@@ -46,6 +47,13 @@ bool ImuReader::wait_for_space() noexcept {
 }
 
 Status ImuReader::step(std::int64_t timeout_ns) {
+  if (hold_clock_ != nullptr) {
+    const std::int64_t now = hold_clock_->now();
+    if (now >= hold_begin_ns_ && now < hold_end_ns_) {
+      held_.fetch_add(1, std::memory_order_relaxed);
+      return hold_clock_->sleep_until(std::min(hold_end_ns_, now + hold_step_ns_));
+    }
+  }
   reads_.fetch_add(1, std::memory_order_relaxed);
   auto n = imu_.read(std::span<ImuSample>(batch_.data(), batch_.size()), timeout_ns);
   if (!n.ok()) {
@@ -60,6 +68,15 @@ Status ImuReader::step(std::int64_t timeout_ns) {
   bool pushed_any = false;
   for (std::size_t i = 0; i < *n; ++i) {
     ImuSample s = batch_[i];
+    if (s.accel_clipped || s.gyro_clipped) {
+      clipped_.fetch_add(1, std::memory_order_relaxed);
+      if (bridge(&s))
+        bridged_.fetch_add(1, std::memory_order_relaxed);
+    } else {
+      last_accel_m_s2_ = s.accel_m_s2;
+      last_gyro_rad_s_ = s.gyro_rad_s;
+      have_accel_ = have_gyro_ = true;
+    }
     if (rotate_)
       rotate(c_body_sensor_, &s);
     if (s.t.ns() > end_ns_) {
@@ -98,6 +115,35 @@ void ImuReader::set_mounting(const std::array<double, 9>& c_body_sensor) noexcep
   rotate_ = c_body_sensor != std::array<double, 9>{1, 0, 0, 0, 1, 0, 0, 0, 1};
 }
 
+bool ImuReader::bridge(ImuSample* s) noexcept {
+  bool bridged = true;
+  if (s->accel_clipped) {
+    bridged = bridged && have_accel_;
+    if (have_accel_)
+      s->accel_m_s2 = last_accel_m_s2_;
+  } else {
+    last_accel_m_s2_ = s->accel_m_s2;
+    have_accel_ = true;
+  }
+  if (s->gyro_clipped) {
+    bridged = bridged && have_gyro_;
+    if (have_gyro_)
+      s->gyro_rad_s = last_gyro_rad_s_;
+  } else {
+    last_gyro_rad_s_ = s->gyro_rad_s;
+    have_gyro_ = true;
+  }
+  return bridged;
+}
+
+void ImuReader::set_hold(hal::Clock& clock, std::int64_t begin_ns, std::int64_t end_ns,
+                         std::int64_t step_ns) noexcept {
+  hold_clock_ = &clock;
+  hold_begin_ns_ = begin_ns;
+  hold_end_ns_ = end_ns;
+  hold_step_ns_ = std::max<std::int64_t>(step_ns, 1);
+}
+
 Status ImuReader::run(std::int64_t timeout_ns) {
   while (!stop_.load(std::memory_order_acquire) && !past_end_.load(std::memory_order_acquire)) {
     const Status status = step(timeout_ns);
@@ -121,6 +167,9 @@ ImuReaderStats ImuReader::stats() const noexcept {
   s.dropped_full = dropped_.load(std::memory_order_relaxed);
   s.waits_for_space = waits_.load(std::memory_order_relaxed);
   s.outside_window = outside_.load(std::memory_order_relaxed);
+  s.held_steps = held_.load(std::memory_order_relaxed);
+  s.clipped = clipped_.load(std::memory_order_relaxed);
+  s.clipped_bridged = bridged_.load(std::memory_order_relaxed);
   return s;
 }
 

@@ -376,9 +376,11 @@ Result<std::size_t> Bmi088::read_running(std::span<ImuSample> out, std::int64_t 
       const RawVector& g = gyro_batch_.samples[k];
       ImuSample& s = out[produced++];
       s.t = BoardTime::from_ns(gyro_times_[k]);
-      s.accel_m_s2 = accel_at(gyro_times_[k]);
+      s.accel_clipped = false;
+      s.accel_m_s2 = accel_at(gyro_times_[k], &s.accel_clipped);
       s.gyro_rad_s = {g.x * values_.gyro_rad_s_per_lsb, g.y * values_.gyro_rad_s_per_lsb,
                       g.z * values_.gyro_rad_s_per_lsb};
+      s.gyro_clipped = at_full_scale(g);
       s.temperature_c = temperature_c_;
     }
     counters_.samples += produced;
@@ -555,7 +557,7 @@ bool Bmi088::read_gyro(bool have_edge, std::int64_t edge_ns, std::int64_t now_ns
   return true;
 }
 
-std::array<double, 3> Bmi088::accel_at(std::int64_t t_ns) const {
+std::array<double, 3> Bmi088::accel_at(std::int64_t t_ns, bool* clipped) const {
   const double s = values_.accel_m_s2_per_lsb;
   if (acc_history_count_ == 0) {
     const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -565,6 +567,7 @@ std::array<double, 3> Bmi088::accel_at(std::int64_t t_ns) const {
     return acc_history_[(acc_history_next_ + kHistory - 1 - age) % kHistory];
   };
   const auto scaled = [&](const RawVector& v) {
+    *clipped = *clipped || at_full_scale(v);
     return std::array<double, 3>{v.x * s, v.y * s, v.z * s};
   };
   if (t_ns >= entry(0).t_ns) {

@@ -23,6 +23,9 @@ namespace {
 constexpr double kSplitTolerance_s = kPreintegrationSplitTolerance_s;
 // Longest piece a long IMU step (a gap) is integrated in.
 constexpr double kMaxStep_s = 0.05;
+// GNSS epochs kept while the IMU has not reached them (an IMU silence, e.g.
+// a FIFO overflow, of up to this many epochs loses none).
+constexpr std::size_t kMaxQueuedFixes = 4;
 
 Eigen::Vector3d to_vector(const std::array<double, 3>& a) noexcept {
   return {a[0], a[1], a[2]};
@@ -281,7 +284,8 @@ struct LcEstimator::Impl {
   ImuBias aligned_bias;
 
   // GNSS.
-  std::optional<GnssFix> queued;
+  std::array<GnssFix, kMaxQueuedFixes> queued{};  // oldest first
+  std::size_t queued_count = 0;
   std::optional<GnssFix> last_fix;  // for the latitude of the alignment
   bool have_gnss_state = false;
   BoardTime newest_gnss_t;
@@ -561,18 +565,62 @@ struct LcEstimator::Impl {
     if (!s.ok())
       return s;
     if (stage == Stage::kHeadingPending) {
-      if (interval_due() && !queued)
+      if (interval_due() && queued_count == 0)
         fold_attitude(interval_cut(false));
-    } else if (interval_due() && !queued) {
+    } else if (interval_due() && queued_count == 0) {
       s = add_imu_only_state(interval_cut(false));
       if (!s.ok())
         return s;
     }
-    if (queued && !(queued->t > last_imu.t)) {
-      const GnssFix fix = *queued;
-      queued.reset();
-      return process_fix(fix);
+    while (queued_count > 0 && !(queued[0].t > last_imu.t)) {
+      const GnssFix fix = queued[0];
+      std::move(queued.begin() + 1, queued.begin() + static_cast<std::ptrdiff_t>(queued_count),
+                queued.begin());
+      --queued_count;
+      s = process_fix(fix);
+      if (!s.ok())
+        return s;
     }
+    return Status::success();
+  }
+
+  // An epoch ahead of the IMU waits, in time order, until the IMU passes it.
+  Status queue_fix(const GnssFix& fix) {
+    std::size_t at = queued_count;
+    while (at > 0 && queued[at - 1].t > fix.t)
+      --at;
+    if (at > 0 && queued[at - 1].t == fix.t) {
+      ++counters.gnss_too_old;
+      return make_error(Errc::kOutOfRange, "LC: GNSS epoch at {:.3f} s repeats one waiting",
+                        fix.t.since_epoch().to_seconds());
+    }
+    if (queued_count == kMaxQueuedFixes) {
+      // Full: the oldest of them and the new epoch is given up (counted).
+      ++counters.gnss_too_old;
+      if (at == 0)
+        return make_error(Errc::kOutOfRange,
+                          "LC: GNSS epoch at {:.3f} s is older than {} epochs waiting for the IMU",
+                          fix.t.since_epoch().to_seconds(), kMaxQueuedFixes);
+      const double dropped_s = queued[0].t.since_epoch().to_seconds();
+      std::move(queued.begin() + 1, queued.end(), queued.begin());
+      --queued_count;
+      --at;
+      std::move_backward(queued.begin() + static_cast<std::ptrdiff_t>(at),
+                         queued.begin() + static_cast<std::ptrdiff_t>(queued_count),
+                         queued.begin() + static_cast<std::ptrdiff_t>(queued_count + 1));
+      queued[at] = fix;
+      ++queued_count;
+      ++counters.gnss_ahead_of_imu;
+      return make_error(Errc::kOutOfRange,
+                        "LC: GNSS epoch at {:.3f} s given up: {} newer ones wait for the IMU",
+                        dropped_s, kMaxQueuedFixes);
+    }
+    std::move_backward(queued.begin() + static_cast<std::ptrdiff_t>(at),
+                       queued.begin() + static_cast<std::ptrdiff_t>(queued_count),
+                       queued.begin() + static_cast<std::ptrdiff_t>(queued_count + 1));
+    queued[at] = fix;
+    ++queued_count;
+    ++counters.gnss_ahead_of_imu;
     return Status::success();
   }
 
@@ -609,20 +657,8 @@ struct LcEstimator::Impl {
       return make_error(Errc::kOutOfRange, "LC: GNSS epoch at {:.3f} s is older than the attitude",
                         fix.t.since_epoch().to_seconds());
     }
-    if (fix.t > last_imu.t) {
-      if (queued) {
-        // Two epochs ahead of the IMU: the older one goes first, by itself.
-        ++counters.gnss_too_old;
-        queued = fix;
-        return make_error(Errc::kOutOfRange,
-                          "LC: GNSS epoch at {:.3f} s replaced an earlier one still waiting for "
-                          "the IMU",
-                          fix.t.since_epoch().to_seconds());
-      }
-      ++counters.gnss_ahead_of_imu;
-      queued = fix;
-      return Status::success();
-    }
+    if (fix.t > last_imu.t)
+      return queue_fix(fix);
     return process_fix(fix);
   }
 

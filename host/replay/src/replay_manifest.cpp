@@ -53,7 +53,7 @@ struct FaultSpec {
   FaultKind kind;
   std::string_view keys;  // the keys it takes, for messages
 };
-constexpr std::array<FaultSpec, 8> kFaultSpecs{{
+constexpr std::array<FaultSpec, 10> kFaultSpecs{{
     {"gnss_outage", FaultKind::kGnssOutage, "from, to"},
     {"satellite_bias", FaultKind::kSatelliteBias, "sat, metres, from, to"},
     {"uart_garbage", FaultKind::kUartGarbage, "at, bytes, seed"},
@@ -61,8 +61,16 @@ constexpr std::array<FaultSpec, 8> kFaultSpecs{{
     {"pps_loss", FaultKind::kPpsLoss, "from, to"},
     {"clock_step", FaultKind::kClockStep, "at, ns"},
     {"imu_stuck_axis", FaultKind::kImuStuckAxis, "die, axis, from, to"},
+    {"imu_fifo_overflow", FaultKind::kImuFifoOverflow, "at, pause_s"},
+    {"imu_saturation", FaultKind::kImuSaturation, "die, axis, from, to, value"},
     {"camera_drop", FaultKind::kCameraDrop, "from, to, probability, seed"},
 }};
+
+// Longest hold of the IMU reader (imu_fifo_overflow) and largest saturating
+// input (imu_saturation: m/s^2 or deg/s; the sensor's ranges end at 24 g and
+// 2000 deg/s).
+constexpr double kMaxPauseS = 60.0;
+constexpr double kMaxSaturationInput = 1e5;
 
 // Largest number of bytes one uart_garbage / uart_drop item may touch.
 constexpr double kMaxFaultBytes = 1 << 20;
@@ -183,7 +191,8 @@ Result<ReplayFault> parse_fault(std::string_view item, std::string_view where) {
   if (spec == nullptr) {
     return make_error(Errc::kInvalidArgument,
                       "{}: unknown fault '{}' (gnss_outage, satellite_bias, uart_garbage, "
-                      "uart_drop, pps_loss, clock_step, imu_stuck_axis, camera_drop)",
+                      "uart_drop, pps_loss, clock_step, imu_stuck_axis, imu_fifo_overflow, "
+                      "imu_saturation, camera_drop)",
                       where, name.substr(0, 40));
   }
   const std::string at = fmt::format("{}: {}", where, spec->name);
@@ -193,7 +202,8 @@ Result<ReplayFault> parse_fault(std::string_view item, std::string_view where) {
   ReplayFault fault;
   fault.kind = spec->kind;
   bool has_from = false, has_to = false, has_at = false, has_sat = false, has_metres = false,
-       has_bytes = false, has_ns = false, has_die = false, has_axis = false;
+       has_bytes = false, has_ns = false, has_die = false, has_axis = false, has_pause = false,
+       has_value = false;
   while (!trim(body).empty()) {
     const std::size_t comma = body.find(',');
     const std::string_view pair = body.substr(0, comma);
@@ -271,6 +281,18 @@ Result<ReplayFault> parse_fault(std::string_view item, std::string_view where) {
                           "{}: ns {} (a whole, non-zero number below half a second)", at, *x);
       fault.step_ns = static_cast<std::int64_t>(*x);
       has_ns = true;
+    } else if (key == "pause_s") {
+      if (!(*x > 0.0 && *x <= kMaxPauseS))
+        return make_error(Errc::kInvalidArgument, "{}: pause_s {} (above 0, at most {} s)", at, *x,
+                          kMaxPauseS);
+      fault.pause_s = *x;
+      has_pause = true;
+    } else if (key == "value") {
+      if (std::abs(*x) > kMaxSaturationInput)
+        return make_error(Errc::kInvalidArgument, "{}: value {} (at most {} in magnitude)", at, *x,
+                          kMaxSaturationInput);
+      fault.value = *x;
+      has_value = true;
     }
   }
   const auto missing = [&](bool given, std::string_view key) -> Status {
@@ -301,10 +323,14 @@ Result<ReplayFault> parse_fault(std::string_view item, std::string_view where) {
     GICI_RETURN_IF_ERROR(missing(has_bytes, "bytes"));
   if (fault.kind == FaultKind::kClockStep)
     GICI_RETURN_IF_ERROR(missing(has_ns, "ns"));
-  if (fault.kind == FaultKind::kImuStuckAxis) {
+  if (fault.kind == FaultKind::kImuStuckAxis || fault.kind == FaultKind::kImuSaturation) {
     GICI_RETURN_IF_ERROR(missing(has_die, "die"));
     GICI_RETURN_IF_ERROR(missing(has_axis, "axis"));
   }
+  if (fault.kind == FaultKind::kImuSaturation)
+    GICI_RETURN_IF_ERROR(missing(has_value, "value"));
+  if (fault.kind == FaultKind::kImuFifoOverflow)
+    GICI_RETURN_IF_ERROR(missing(has_pause, "pause_s"));
   return fault;
 }
 

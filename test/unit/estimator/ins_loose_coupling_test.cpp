@@ -42,6 +42,10 @@ struct Scenario {
   // Alternating delays (epoch k: first, k+1: second) when set: with a
   // difference above the GNSS interval the epochs arrive out of order.
   double gnss_delay_even_s = -1.0, gnss_delay_odd_s = -1.0;
+  // No IMU sample in [from, to) (the sensor's FIFO lost them) while the GNSS
+  // epochs come on time.
+  double imu_silence_from = -1.0, imu_silence_to = -1.0;
+  bool gnss_refusals_expected = false;
 };
 
 struct LcRun {
@@ -82,7 +86,10 @@ LcRun run_scenario(const Scenario& sc, LcConfig config = {}) {
       s.accel_m_s2[static_cast<std::size_t>(i)] =
           truth.accel(i) + kAccelBias(i) + (sc.noise ? accel_sigma * n01(rng) : 0.0);
     }
-    EXPECT_TRUE(lc.add_imu(s).ok());
+    const bool silent = t >= sc.imu_silence_from && t < sc.imu_silence_to;
+    if (!silent) {
+      EXPECT_TRUE(lc.add_imu(s).ok());
+    }
     // Epochs whose delivery time has come.
     while (!waiting.empty() && waiting.front().first <= s.t.ns()) {
       const Status st = lc.add_gnss(waiting.front().second);
@@ -118,7 +125,7 @@ LcRun run_scenario(const Scenario& sc, LcConfig config = {}) {
           waiting.insert(pos, {at, fix});
         } else {
           const Status st = lc.add_gnss(fix);
-          EXPECT_TRUE(st.ok()) << st.error().message();
+          EXPECT_TRUE(st.ok() || sc.gnss_refusals_expected) << st.error().message();
         }
       }
       // The state at this epoch's time, once the estimator can give it.
@@ -281,6 +288,34 @@ TEST(LooseCoupling, GivenGnssEpochsOutOfOrderThenTheyAreInsertedAndTheEstimateMa
   EXPECT_LT((r1.final_position - r2.final_position).norm(), 1e-3)
       << (r1.final_position - r2.final_position).norm();
   EXPECT_LT((r1.final_bias.gyro_rad_s - r2.final_bias.gyro_rad_s).norm(), 1e-5);
+}
+
+// What is simulated: the 4 Hz GNSS / 100 Hz IMU car drive of these tests,
+// with no IMU sample for 0.9 s (three GNSS epochs) and for 1.6 s (six).
+TEST(LooseCoupling, GivenAnImuSilenceThenTheGnssEpochsWaitForTheImuAndTheGapIsBridged) {
+  Scenario nominal;
+  nominal.duration_s = 60.0;
+  Scenario silence = nominal;
+  silence.imu_silence_from = 40.01;
+  silence.imu_silence_to = 40.91;  // epochs at 40.25, 40.5 and 40.75 come first
+  LcConfig config;
+  config.max_solver_time_s = 60.0;
+  const LcRun r0 = run_scenario(nominal, config);
+  const LcRun r1 = run_scenario(silence, config);
+  EXPECT_EQ(r1.counters.gnss_too_old, 0u);
+  EXPECT_EQ(r1.counters.gnss_used, r0.counters.gnss_used) << "all three waited and were used";
+  EXPECT_GE(r1.counters.gnss_ahead_of_imu, r0.counters.gnss_ahead_of_imu + 3);
+  EXPECT_EQ(r1.counters.imu_gaps, r0.counters.imu_gaps + 1) << "one 0.91 s step, bridged";
+  const Errors e0 = errors_after(r0, 41.0), e1 = errors_after(r1, 41.0);
+  EXPECT_LT(e1.position_m, e0.position_m + 0.05);
+  // Six epochs during the silence: four wait, the two oldest are given up.
+  Scenario longer = nominal;
+  longer.imu_silence_from = 40.01;
+  longer.imu_silence_to = 41.61;
+  longer.gnss_refusals_expected = true;
+  const LcRun r2 = run_scenario(longer, config);
+  EXPECT_EQ(r2.counters.gnss_too_old, 2u);
+  EXPECT_EQ(r2.counters.gnss_used + 2, r0.counters.gnss_used);
 }
 
 TEST(LooseCoupling, GivenBadInputThenItIsRefusedCountedAndNamed) {

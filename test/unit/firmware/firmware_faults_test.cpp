@@ -161,11 +161,13 @@ TEST(ReplayFaults, GivenAFaultsListThenEveryKindIsParsedWithItsWindow) {
       "  - pps_loss: {from: 100, to: 160}\n"
       "  - clock_step: {at: 100, ns: -50000}\n"
       "  - imu_stuck_axis: {die: gyro, axis: z, from: 10, to: 20}\n"
+      "  - imu_fifo_overflow: {at: 80, pause_s: 2.5}\n"
+      "  - imu_saturation: {die: accel, axis: x, from: 90, to: 90.25, value: -300}\n"
       "imu: c.csv\n";
   auto set = replay::parse_replay_manifest(text, "m", "/d");
   ASSERT_TRUE(set.ok()) << set.error().message();
   EXPECT_EQ(set->imu, "/d/c.csv") << "a key after the list ends it";
-  ASSERT_EQ(set->faults.size(), 7u);
+  ASSERT_EQ(set->faults.size(), 9u);
   const auto& f = set->faults;
   EXPECT_EQ(f[0].kind, replay::FaultKind::kGnssOutage);
   EXPECT_EQ(f[0].from_s, 60.0);
@@ -187,6 +189,15 @@ TEST(ReplayFaults, GivenAFaultsListThenEveryKindIsParsedWithItsWindow) {
   EXPECT_TRUE(f[6].gyro);
   EXPECT_EQ(f[6].axis, 2);
   EXPECT_EQ(f[6].to_s, 20.0);
+  EXPECT_EQ(f[7].kind, replay::FaultKind::kImuFifoOverflow);
+  EXPECT_EQ(f[7].from_s, 80.0);
+  EXPECT_EQ(f[7].pause_s, 2.5);
+  EXPECT_EQ(f[8].kind, replay::FaultKind::kImuSaturation);
+  EXPECT_FALSE(f[8].gyro);
+  EXPECT_EQ(f[8].axis, 0);
+  EXPECT_EQ(f[8].from_s, 90.0);
+  EXPECT_EQ(f[8].to_s, 90.25);
+  EXPECT_EQ(f[8].value, -300.0);
 }
 
 TEST(ReplayFaults, GivenABadFaultThenTheErrorNamesTheLineAndTheKey) {
@@ -208,6 +219,17 @@ TEST(ReplayFaults, GivenABadFaultThenTheErrorNamesTheLineAndTheKey) {
       {"  - imu_stuck_axis: {die: mag, axis: x, from: 1, to: 2}\n", "die 'mag'"},
       {"  - imu_stuck_axis: {die: gyro, axis: w, from: 1, to: 2}\n", "axis 'w' is not x, y or z"},
       {"  - imu_stuck_axis: {die: gyro, from: 1, to: 2}\n", "no 'axis'"},
+      {"  - imu_fifo_overflow: {at: 5}\n", "m:4: imu_fifo_overflow: no 'pause_s' (at, pause_s)"},
+      {"  - imu_fifo_overflow: {at: 5, pause_s: 0}\n", "pause_s 0 (above 0, at most 60 s)"},
+      {"  - imu_fifo_overflow: {at: 5, pause_s: 61}\n", "pause_s 61"},
+      {"  - imu_fifo_overflow: {pause_s: 2}\n", "no 'at'"},
+      {"  - imu_saturation: {die: accel, axis: x, from: 1, to: 2}\n",
+       "m:4: imu_saturation: no 'value'"},
+      {"  - imu_saturation: {die: gyro, axis: q, from: 1, to: 2, value: 3}\n", "axis 'q'"},
+      {"  - imu_saturation: {axis: x, from: 1, to: 2, value: 3}\n", "no 'die'"},
+      {"  - imu_saturation: {die: gyro, axis: x, from: 2, to: 1, value: 3}\n", "window [2, 1)"},
+      {"  - imu_saturation: {die: gyro, axis: x, from: 1, to: 2, value: 2e5}\n", "value 200000"},
+      {"  - imu_saturation: {die: gyro, axis: x, at: 1, value: 3}\n", "unknown key 'at'"},
       {"  - gnss_outage from 1 to 2\n", "m:4: expected '- kind: {key: value, ...}'"},
       {"  - gnss_outage: from 1\n", "m:4: gnss_outage: expected a flow map"},
       {"  gnss_outage: {from: 1, to: 2}\n", "m:4: a fault item starts with '- '"},
@@ -522,6 +544,120 @@ TEST(FirmwareFaults, GivenAStuckGyroAxisThenTheDriverFlagsItAndTheNavigationGoes
       static_cast<unsigned long long>(d.faulty_reads), static_cast<unsigned long long>(d.resets),
       static_cast<unsigned long long>(d.samples),
       static_cast<unsigned long long>(nominal.report.imu.driver.samples), lc, lc_nominal);
+}
+
+// ------------------------------------------------------- IMU FIFO overflow --
+
+// Largest horizontal LC error (m) over the epochs in [from_s, to_s).
+double lc_max_m(const FaultRun& r, double from_s, double to_s) {
+  double worst = 0.0;
+  for (const NavEpoch& e : r.nav) {
+    const double s = since_start_s(r, e.time);
+    if (s >= from_s && s < to_s)
+      worst = std::max(worst, horizontal_error_m(e.time, e.antenna_position_ecef_m));
+  }
+  return worst;
+}
+
+// GIVEN the drive WHEN the IMU reader is held for 2.5 s at 100 s (no FIFO
+// read: the BMI088 model's gyro FIFO, 100 frames = 1 s at 100 Hz, sets its
+// overrun flag and stops; the accel FIFO, 1 kB = 146 frames, drops its
+// oldest frames and leads with a skip frame) THEN the driver counts the
+// overflow, drops the overflowed batch, flushes and runs on; the estimator
+// sees one long IMU step (bridged, counted in imu_gaps) instead of frames
+// stamped wrongly; every GNSS epoch is still used; and the error stays
+// bounded: its largest value over the 10 s from the pause within 0.3 m of
+// the fault-free run's (the GNSS fixes, SPP at about 0.4 m, hold the
+// position while the IMU is blind).
+TEST(FirmwareFaults, GivenTheImuReaderHeldThenTheFifoOverflowIsCountedAndTheGapBridged) {
+  const FaultRun r =
+      run_to_end(fault_folder("fifo", "  - imu_fifo_overflow: {at: 100, pause_s: 2.5}\n"));
+  const FaultRun& nominal = nominal_run();
+  ASSERT_FALSE(r.nav.empty());
+  const auto& d = r.report.imu.driver;
+  const auto& dn = nominal.report.imu.driver;
+  EXPECT_EQ(dn.fifo_overflows, 0u) << "the nominal reader keeps up";
+  EXPECT_GE(d.fifo_overflows, 1u);
+  EXPECT_GT(d.dropped_frames, dn.dropped_frames) << "the overflowed batch is dropped, counted";
+  EXPECT_GE(r.report.imu.reader.held_steps, 50u) << "2.5 s in steps of one 50 ms watermark";
+  EXPECT_EQ(nominal.report.imu.reader.held_steps, 0u);
+  // The gap the estimator sees: the pause, less the watermark batch (50 ms)
+  // read as it began, plus less than a second (the overflowed batch dropped).
+  const double gap_s = static_cast<double>(r.report.imu.sink.max_gap_ns) * 1e-9;
+  EXPECT_GE(gap_s, 2.45);
+  EXPECT_LT(gap_s, 3.6);
+  EXPECT_EQ(r.report.imu.sink.non_increasing, 0u) << "no frame stamped out of order";
+  EXPECT_GE(r.report.nav.lc.imu_gaps, nominal.report.nav.lc.imu_gaps + 1);
+  EXPECT_EQ(r.report.nav.counts.imu_refused, 0u);
+  EXPECT_EQ(r.report.nav.counts.gnss_fed, nominal.report.nav.counts.gnss_fed);
+  EXPECT_EQ(r.report.nav.counts.gnss_refused, 0u);
+  EXPECT_EQ(r.report.nav.lc.gnss_used, nominal.report.nav.lc.gnss_used)
+      << "every GNSS epoch still used: the two that came while the IMU was silent waited for it";
+  EXPECT_EQ(r.report.nav.lc_status, "navigating");
+  EXPECT_EQ(r.report.imu.driver_state, nominal.report.imu.driver_state);
+  const double worst = lc_max_m(r, 100.0, 110.0);
+  const double worst_nominal = lc_max_m(nominal, 100.0, 110.0);
+  EXPECT_LT(worst, worst_nominal + 0.3);
+  const double after = lc_rms_m(r, 110.0, 1e9), after_nominal = lc_rms_m(nominal, 110.0, 1e9);
+  EXPECT_LT(after, after_nominal + 0.05);
+  std::printf(
+      "IMU reader held 2.5 s: %llu FIFO overflows, %llu frames dropped (nominal %llu), IMU gap "
+      "%.2f s, %llu LC gaps; worst LC horizontal error 100..110 s %.3f m (nominal %.3f m), RMS "
+      "from 110 s %.3f m (nominal %.3f m)\n",
+      static_cast<unsigned long long>(d.fifo_overflows),
+      static_cast<unsigned long long>(d.dropped_frames),
+      static_cast<unsigned long long>(dn.dropped_frames), gap_s,
+      static_cast<unsigned long long>(r.report.nav.lc.imu_gaps), worst, worst_nominal, after,
+      after_nominal);
+}
+
+// --------------------------------------------------------- IMU saturation --
+
+// GIVEN the drive WHEN the BMI088 model's input is beyond its range for
+// 0.25 s twice: the forward accelerometer axis at -300 m/s^2 (a 30 g shock;
+// the replay's range is 3 g) at 100 s, the gyro z axis at 3000 deg/s (range
+// 125 deg/s) at 140 s, while the vehicle's path goes on as recorded (a shock
+// through the mount) THEN the samples come out at the full-scale code, the
+// driver counts them, each sample is flagged clipped on its die, the IMU
+// stage bridges the clipped die with its last unclipped values (counted), no
+// sample is refused, and the navigation is unharmed: the largest error in
+// the 10 s after each shock stays within 0.3 m of the fault-free run's.
+// Integrated as measured, 0.25 s at the 3 g clip is 7 m/s of false velocity
+// and 0.25 s at the 125 deg/s clip a 31 degree heading error.
+TEST(FirmwareFaults, GivenSaturatingImuInputThenClippedSamplesAreFlaggedBridgedAndHarmless) {
+  const FaultRun r = run_to_end(fault_folder(
+      "saturation",
+      "  - imu_saturation: {die: accel, axis: x, from: 100, to: 100.25, value: -300}\n"
+      "  - imu_saturation: {die: gyro, axis: z, from: 140, to: 140.25, value: 3000}\n"));
+  const FaultRun& nominal = nominal_run();
+  ASSERT_FALSE(r.nav.empty());
+  const auto& reader = r.report.imu.reader;
+  EXPECT_EQ(nominal.report.imu.driver.saturated_samples, 0u);
+  EXPECT_EQ(nominal.report.imu.reader.clipped, 0u);
+  // 25 accel and 25 gyro frames at 100 Hz (one more where the interpolation
+  // reaches a clipped accel frame).
+  EXPECT_GE(r.report.imu.driver.saturated_samples, 50u);
+  EXPECT_LE(r.report.imu.driver.saturated_samples, 52u);
+  EXPECT_GE(reader.clipped, 50u);
+  EXPECT_LE(reader.clipped, 54u);
+  EXPECT_EQ(reader.clipped_bridged, reader.clipped);
+  EXPECT_EQ(r.report.nav.counts.imu_refused, 0u);
+  EXPECT_EQ(r.report.imu.driver.stuck_faults, 0u) << "0.25 s at the clip is not a stuck axis";
+  EXPECT_EQ(r.report.nav.lc_status, "navigating");
+  const double accel_worst = lc_max_m(r, 100.0, 110.0);
+  const double accel_nominal = lc_max_m(nominal, 100.0, 110.0);
+  const double gyro_worst = lc_max_m(r, 140.0, 150.0);
+  const double gyro_nominal = lc_max_m(nominal, 140.0, 150.0);
+  EXPECT_LT(accel_worst, accel_nominal + 0.3);
+  EXPECT_LT(gyro_worst, gyro_nominal + 0.3);
+  std::printf(
+      "IMU saturation (accel x 30 g, gyro z 3000 deg/s, 0.25 s each): %llu frames at full scale, "
+      "%llu samples clipped, %llu bridged; worst LC horizontal error after the accel shock %.3f "
+      "m (nominal %.3f m), after the gyro one %.3f m (nominal %.3f m)\n",
+      static_cast<unsigned long long>(r.report.imu.driver.saturated_samples),
+      static_cast<unsigned long long>(reader.clipped),
+      static_cast<unsigned long long>(reader.clipped_bridged), accel_worst, accel_nominal,
+      gyro_worst, gyro_nominal);
 }
 
 }  // namespace

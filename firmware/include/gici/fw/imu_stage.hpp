@@ -8,6 +8,12 @@
 // (set_export), which the IMU thread never waits for. A lockstep replay
 // hands the export its samples from the estimator thread instead.
 //
+// Clipped samples (an axis at the sensor's full-scale code): the clipped
+// die's three values are replaced by those of the last sample in which that
+// die was not clipped (a zero-order hold across the clipping), the flags are
+// kept and the samples counted; the estimator and the export see the same
+// bridged sample.
+//
 // Full ring: real time drops the newest sample and counts it (the FIFO does
 // not wait); an as-fast-as-possible replay waits for space (lossless,
 // repeatable). Nothing allocates after construction.
@@ -23,6 +29,7 @@
 #include "gici/core/result.hpp"
 #include "gici/core/spsc_ring.hpp"
 #include "gici/core/wake_signal.hpp"
+#include "gici/hal/clock.hpp"
 
 namespace gici::fw {
 
@@ -38,6 +45,12 @@ struct ImuReaderStats {
   std::uint64_t dropped_full = 0;  // lost to a full ring
   std::uint64_t waits_for_space = 0;
   std::uint64_t outside_window = 0;  // before the recording's first / after its last sample
+  std::uint64_t held_steps = 0;      // steps without a driver read (set_hold)
+  // Samples with a clipped die (ImuSample::accel_clipped / gyro_clipped), and
+  // of those, the ones whose clipped die was bridged with the last unclipped
+  // sample's values (none before the first unclipped one).
+  std::uint64_t clipped = 0;
+  std::uint64_t clipped_bridged = 0;
 };
 
 class ImuReader {
@@ -72,6 +85,13 @@ class ImuReader {
   // them.
   void set_mounting(const std::array<double, 9>& c_body_sensor) noexcept;
 
+  // Before the run (fault injection in a replay: the IMU thread starved):
+  // while `clock` is in [begin_ns, end_ns) a step reads nothing from the
+  // driver and sleeps on `clock` for at most step_ns instead, so the
+  // sensor's FIFOs fill and overflow as they would on the board.
+  void set_hold(hal::Clock& clock, std::int64_t begin_ns, std::int64_t end_ns,
+                std::int64_t step_ns) noexcept;
+
   // Any thread (relaxed counters).
   [[nodiscard]] ImuReaderStats stats() const noexcept;
 
@@ -89,11 +109,21 @@ class ImuReader {
   WakeSignal* export_ready_ = nullptr;
   bool rotate_ = false;
   std::array<double, 9> c_body_sensor_{1, 0, 0, 0, 1, 0, 0, 0, 1};
+  bool bridge(ImuSample* s) noexcept;
+
+  std::array<double, 3> last_accel_m_s2_{};
+  std::array<double, 3> last_gyro_rad_s_{};
+  bool have_accel_ = false;
+  bool have_gyro_ = false;
+  hal::Clock* hold_clock_ = nullptr;
+  std::int64_t hold_begin_ns_ = 0;
+  std::int64_t hold_end_ns_ = 0;
+  std::int64_t hold_step_ns_ = 0;
   std::array<ImuSample, bmi088::Bmi088::kMaxSamplesPerRead> batch_{};
   std::atomic<bool> stop_{false};
   std::atomic<bool> past_end_{false};
   std::atomic<std::uint64_t> reads_{0}, empty_reads_{0}, samples_{0}, pushed_{0}, dropped_{0},
-      waits_{0}, outside_{0};
+      waits_{0}, outside_{0}, held_{0}, clipped_{0}, bridged_{0};
 };
 
 // What the estimator thread received from the IMU: counts, times and sums

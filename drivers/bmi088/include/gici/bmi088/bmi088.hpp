@@ -28,6 +28,9 @@
 // between the edge check and the burst) and the continued times are used
 // (counted in anchor_rejects). The first batch after a reset without an edge
 // is placed so that its last frame is at the read time (counted unanchored).
+// A sample whose gyro frame has an axis at the full-scale code is flagged
+// ImuSample::gyro_clipped, one whose accel value comes from such a frame
+// accel_clipped (saturated_samples counts those frames of both dies).
 // A batch with a FIFO overflow is dropped (counted), the FIFO flushed, and
 // timing restarts from the next edge. When no gyro edge comes within the
 // timeout (counted as a fault) or the previous FIFO read failed, the FIFOs are
@@ -202,7 +205,8 @@ class Bmi088 {
              std::int64_t* times);
   void check_stuck(const RawVector& v, std::array<std::int16_t, 6>& last,
                    std::array<std::uint32_t, 6>& same, std::size_t base, bool& stuck);
-  [[nodiscard]] std::array<double, 3> accel_at(std::int64_t t_ns) const;
+  // The accelerometer at t_ns; *clipped set when a frame it used is at full scale.
+  [[nodiscard]] std::array<double, 3> accel_at(std::int64_t t_ns, bool* clipped) const;
   void health_checks(std::int64_t now_ns);
   void read_temperature(std::int64_t now_ns);
   Status read_acc(std::uint8_t reg, std::span<std::uint8_t> out);

@@ -21,6 +21,12 @@ struct RawVector {
   std::int16_t z = 0;
 };
 
+// An axis at the full-scale code: the input was beyond the range (clipped).
+[[nodiscard]] constexpr bool at_full_scale(const RawVector& v) noexcept {
+  constexpr auto limit = [](std::int16_t a) { return a == INT16_MAX || a == INT16_MIN; };
+  return limit(v.x) || limit(v.y) || limit(v.z);
+}
+
 // Largest accelerometer burst: the whole FIFO plus the sensortime frame.
 inline constexpr std::size_t kAccBurstBytes = kAccFifoBytes + 4;
 inline constexpr std::size_t kAccMaxFrames = kAccBurstBytes / kAccFrameBytes + 1;

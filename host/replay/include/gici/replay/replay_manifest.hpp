@@ -38,9 +38,11 @@
 //     - clock_step: {at: 100, ns: 50000}      # the board clock steps
 //     - imu_stuck_axis: {die: gyro, axis: z, from: 60, to: 70}  # BMI088 model
 //     - camera_drop: {from: 60, to: 90, probability: 0.5, seed: 7}  # frames lost
+//     - imu_fifo_overflow: {at: 80, pause_s: 2.5}  # the IMU reader is held
+//     - imu_saturation: {die: accel, axis: x, from: 90, to: 90.2, value: 300}
 // Errors name "replay.yaml:line", the fault and the key (unknown kind, an
 // unknown or missing key, a value that is not a number, a window that ends
-// before it starts, a bad satellite).
+// before it starts, a bad satellite, a pause outside 0..60 s).
 #pragma once
 
 #include <array>
@@ -64,6 +66,8 @@ enum class FaultKind : std::uint8_t {
   kPpsLoss,
   kClockStep,
   kImuStuckAxis,
+  kImuFifoOverflow,
+  kImuSaturation,
   kCameraDrop,
 };
 [[nodiscard]] std::string_view to_string(FaultKind kind) noexcept;
@@ -79,8 +83,10 @@ struct ReplayFault {
   std::uint64_t seed = 1;    // uart_garbage, camera_drop
   double probability = 1.0;  // camera_drop
   std::int64_t step_ns = 0;  // clock_step
-  bool gyro = false;         // imu_stuck_axis: the die (false: accel)
-  int axis = 0;              // imu_stuck_axis: 0 x, 1 y, 2 z
+  bool gyro = false;         // imu_stuck_axis / imu_saturation: the die (false: accel)
+  int axis = 0;              // imu_stuck_axis / imu_saturation: 0 x, 1 y, 2 z
+  double pause_s = 0.0;      // imu_fifo_overflow: how long the reader is held
+  double value = 0.0;        // imu_saturation: the input, m/s^2 (accel) or deg/s (gyro)
   std::size_t line = 0;      // manifest line, for messages
 };
 

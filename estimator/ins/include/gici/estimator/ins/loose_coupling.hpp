@@ -220,7 +220,7 @@ struct LcCounters {
   std::uint64_t gnss_epochs = 0;
   std::uint64_t gnss_used = 0;
   std::uint64_t gnss_before_heading = 0;  // used for alignment only
-  std::uint64_t gnss_too_old = 0;         // older than the window, or repeated: refused
+  std::uint64_t gnss_too_old = 0;         // older than the window, repeated or given up: refused
   std::uint64_t gnss_joined = 0;          // at the time of a state without GNSS: joined it
   std::uint64_t gnss_inserted = 0;        // inside the window: a state inserted for it
   std::uint64_t gnss_ahead_of_imu = 0;    // queued (kept until the IMU passes it)
@@ -254,7 +254,8 @@ class LcEstimator {
   // reported; the estimator carries on with the next.
   Status add_imu(const ImuSample& sample);
   // An epoch newer than the newest state. Processed at once when the IMU
-  // has passed its time, else kept (one epoch) until it has.
+  // has passed its time, else kept (up to four epochs, in time order; a fifth
+  // gives up the oldest, counted in gnss_too_old) until it has.
   Status add_gnss(const GnssFix& fix);
 
   [[nodiscard]] LcStatus status() const noexcept;
