@@ -15,6 +15,7 @@ constexpr std::string_view kDefaultYaml = R"yaml(hal: sim                 # sim 
 replay:
   path: ""               # data set folder or file; "" = the bundled sample data/sample/...
   speed: max             # max | a positive real-time factor such as 1 or 10
+  imu_watermark_ms: 50   # BMI088 FIFO watermark of a replayed IMU: the frames of this many ms (1..80)
 receiver:
   device: gnss_uart      # board device name
   baud: 460800           # 9600..4000000
@@ -69,6 +70,7 @@ constexpr config::IntRange kRingRange =
 void describe(config::Visitor& v, ReplayConfig& c) {
   v.field("path", c.path);
   v.field("speed", c.speed_factor, kSpeedCodec);
+  v.field("imu_watermark_ms", c.imu_watermark_ms, config::range(1, 80));
 }
 
 void describe(config::Visitor& v, ReceiverConfig& c) {

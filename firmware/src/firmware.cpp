@@ -473,7 +473,8 @@ Status Firmware::open_imu(sim::SimBackend& backend, std::int64_t offset_ns) {
     return gyro.error();
   imu_accel_ = std::move(*accel);
   imu_gyro_ = std::move(*gyro);
-  const bmi088::Bmi088Config imu_config = replay::model_config_for(rec);
+  const bmi088::Bmi088Config imu_config =
+      replay::model_config_for(rec, static_cast<double>(config_.replay.imu_watermark_ms) * 1e-3);
   // Bring-up runs here, before any other thread moves the simulated clock,
   // so the sample grid (and every replayed value) repeats from run to run.
   auto imu = bmi088::Bmi088::probe(*imu_accel_, *imu_gyro_, imu_model_->accel_int1(),

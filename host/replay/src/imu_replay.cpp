@@ -105,7 +105,7 @@ Result<ImuRecording> load_gins_imu(const std::string& csv_path, const std::strin
   return r;
 }
 
-bmi088::Bmi088Config model_config_for(const ImuRecording& recording) {
+bmi088::Bmi088Config model_config_for(const ImuRecording& recording, double watermark_s) {
   using bmi088::AccelRange;
   using bmi088::GyroRange;
   static constexpr std::array<OdrChoice, 8> kAccel{
@@ -130,7 +130,7 @@ bmi088::Bmi088Config model_config_for(const ImuRecording& recording) {
                  : w <= 1000.0 ? GyroRange::k1000dps
                                : GyroRange::k2000dps;
   c.gyro_watermark_frames =
-      static_cast<std::uint32_t>(std::clamp(std::lround(c.gyro_odr_hz * 0.05), 1L, 80L));
+      static_cast<std::uint32_t>(std::clamp(std::lround(c.gyro_odr_hz * watermark_s), 1L, 80L));
   // A replayed recording repeats a record on all axes at once (a parked car,
   // the hold rule): the driver's stuck-axis check flags only one axis
   // repeating while the others change, so it stays on (the default limit).

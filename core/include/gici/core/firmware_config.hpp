@@ -33,6 +33,10 @@ struct ReplayConfig {
   std::string path;  // data set folder or file; "" = the bundled sample under data/sample
   // Real-time factor of the replay; nullopt = as fast as possible ("max").
   std::optional<double> speed_factor;
+  // BMI088 FIFO watermark of a replayed IMU log: the gyro frames of this many
+  // ms at the model's ODR (at least one). The IMU thread wakes once per
+  // watermark, so it bounds the export latency from below.
+  std::int64_t imu_watermark_ms = 50;
 
   bool operator==(const ReplayConfig&) const = default;
 };

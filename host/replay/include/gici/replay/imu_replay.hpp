@@ -21,7 +21,7 @@
 // (median record interval) on a log scale, accel from 12.5..1600 Hz, gyro
 // from 100..2000 Hz (GYRO_BANDWIDTH rows 100/32, 200/64, 400/47, 1000/116,
 // 2000/230); both ranges the smallest that hold 1.05 x the recorded peak;
-// gyro watermark = the frames of 50 ms (1..80).
+// gyro watermark = the frames of `watermark_s` (default 50 ms; 1..80 frames).
 #pragma once
 
 #include <array>
@@ -57,7 +57,7 @@ Result<ImuRecording> load_gici_imu(const std::string& path);
 Result<ImuRecording> load_gins_imu(const std::string& csv_path, const std::string& tag_path);
 
 // The BMI088 configuration the model and driver run for a recording (above).
-bmi088::Bmi088Config model_config_for(const ImuRecording& recording);
+bmi088::Bmi088Config model_config_for(const ImuRecording& recording, double watermark_s = 0.05);
 
 // The truth callback of the model (hold rule). Keeps a reference to the
 // recording; at() allocates nothing (binary search).

@@ -1,0 +1,283 @@
+// The camera in gici-fw's replay, and an IMU at 1 kHz.
+//
+// What is simulated: gici-sim drives (seed 3; real GPS/Galileo/QZSS orbits
+// from the Kamakura navigation file, code noise and multipath, a BMI088-class
+// IMU) with a camera: camera.csv lists each frame's exposure start on the GPS
+// grid (the board's trigger), and the replay renders the frames with the
+// MT9V034 register model (its checkerboard test pattern, 752x480 GREY) in
+// snapshot mode, read through the driver, the capture's buffers, the camera
+// thread and the frontend thread. The frame times of camera.csv are the
+// independent truth of the frontend's exposure-mid times.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "../../support/gici_test_emulator.hpp"
+#include "gici/core/firmware_config.hpp"
+#include "gici/core/logging.hpp"
+#include "gici/fw/firmware.hpp"
+#include "gici/replay/camera_replay.hpp"
+#include "gici/replay/replay_manifest.hpp"
+#include "gici/rinex/obs_reader.hpp"
+
+namespace gici::fw {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kGiciSim =
+    gici::test::emulator_prefix() + std::string(GICI_BINARY_DIR) + "/tools/sim/gici-sim";
+
+int run_command(const std::string& command) {
+  const int status = std::system((command + " > /dev/null 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+fs::path temp_dir(const std::string& name) {
+  return fs::temp_directory_path() / ("gici_fw_camera_" + std::to_string(::getpid()) + "_" + name);
+}
+
+// gici-sim's default 220 s drive with a 20 Hz camera (4 ms exposure).
+const fs::path& camera_folder() {
+  static const fs::path dir = [] {
+    const fs::path d = temp_dir("sim");
+    fs::remove_all(d);
+    EXPECT_EQ(run_command(kGiciSim + " --seed 3 --camera-rate 20 -o " + d.string()), 0) << kGiciSim;
+    return d;
+  }();
+  return dir;
+}
+
+// The same recording with its own replay.yaml: `camera` false leaves the
+// camera out; `faults` are replay.yaml fault lines.
+fs::path variant(const std::string& name, bool camera, const std::string& faults) {
+  const fs::path sim = camera_folder();
+  const fs::path d = temp_dir(name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  fs::copy_file(sim / "scenario.yaml", d / "scenario.yaml");  // lever arm, NHC
+  std::ofstream out(d / "replay.yaml");
+  out << "obs: " << (sim / "rover.obs").string() << "\n"
+      << "nav: " << (sim / "nav.rnx").string() << "\n"
+      << "imu: " << (sim / "imu.csv").string() << "\n";
+  if (camera)
+    out << "camera: " << (sim / "camera.csv").string() << "\ncamera_exposure_ms: 4\n";
+  if (!faults.empty())
+    out << "faults:\n" << faults;
+  return d;
+}
+
+FirmwareConfig folder_config(const fs::path& dir) {
+  FirmwareConfig cfg;
+  cfg.replay.path = dir.string();
+  cfg.threads.receiver.priority = 0;  // tests run with normal scheduling
+  cfg.threads.estimator.priority = 0;
+  cfg.threads.exporter.priority = 0;
+  cfg.threads.imu.priority = 0;
+  cfg.logging.level = log::Level::kError;
+  return cfg;
+}
+
+struct CameraRun {
+  FirmwareReport report;
+  std::vector<NavEpoch> nav;
+  std::vector<CameraFrameRecord> frames;
+};
+
+CameraRun run_to_end(const FirmwareConfig& cfg) {
+  auto fw = Firmware::create(cfg, "");
+  EXPECT_TRUE(fw.ok()) << (fw.ok() ? "" : fw.error().message());
+  if (!fw.ok())
+    return {};
+  const Status run = (*fw)->run();
+  EXPECT_TRUE(run.ok()) << (run.ok() ? "" : run.error().message());
+  return {(*fw)->report(), (*fw)->navigation(), (*fw)->camera_frames()};
+}
+
+// Every navigation epoch equal, bit for bit.
+void expect_same_navigation(const std::vector<NavEpoch>& a, const std::vector<NavEpoch>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_FALSE(a.empty());
+  std::size_t differing = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    if (a[k].time != b[k].time || a[k].status != b[k].status ||
+        a[k].antenna_position_ecef_m != b[k].antenna_position_ecef_m ||
+        a[k].velocity_ecef_m_s != b[k].velocity_ecef_m_s)
+      ++differing;
+  }
+  EXPECT_EQ(differing, 0u);
+}
+
+// The first observation epoch: fault times count from it.
+GpsTime first_epoch() {
+  auto reader = rinex::ObsReader::open((camera_folder() / "rover.obs").string());
+  EXPECT_TRUE(reader.ok());
+  auto epoch = std::make_unique<ObsEpoch>();
+  if (reader.ok()) {
+    auto more = (*reader)->read_epoch(*epoch);
+    EXPECT_TRUE(more.ok() && *more);
+  }
+  return epoch->time;
+}
+
+replay::CameraSchedule schedule() {
+  auto s = replay::load_camera_times((camera_folder() / "camera.csv").string());
+  EXPECT_TRUE(s.ok()) << (s.ok() ? "" : s.error().message());
+  return s.ok() ? *s : replay::CameraSchedule{};
+}
+
+TEST(FirmwareCamera, GivenA20HzCameraThenEveryFrameReachesTheFrontendAtItsExposureMid) {
+  const CameraRun r = run_to_end(folder_config(camera_folder()));
+  const replay::CameraSchedule s = schedule();
+  const CameraReport& c = r.report.camera;
+  ASSERT_TRUE(c.present);
+  // 220 s drive, frames while the IMU log lasts (gici-sim stops 1 s early).
+  ASSERT_EQ(s.exposure_start.size(), 4380u - 2u);
+  EXPECT_EQ(c.scheduled, s.exposure_start.size());
+  EXPECT_EQ(c.triggered, c.scheduled);
+  EXPECT_EQ(c.reader.frames, c.scheduled);
+  EXPECT_EQ(c.sink.taken, c.scheduled);
+  EXPECT_EQ(c.lost_link + c.capture_dropped + c.reader.dropped_sensor + c.reader.dropped_ring_full +
+                c.sink.dropped_late,
+            0u);
+  EXPECT_EQ(c.driver_state, "running");
+  EXPECT_EQ(c.driver.faulty_checks, 0u);
+  ASSERT_EQ(r.frames.size(), s.exposure_start.size());
+  // Exposure-mid against camera.csv: the spacing of the frames' exposure-mid
+  // board times is that of the listed trigger times (to the ns rounding); the
+  // frontend checked each one against its trigger plus half the exposure
+  // (126 rows x 846 px / 26.6 MHz = 4.007 ms) too (mid_errors).
+  std::size_t off = 0;
+  for (std::size_t k = 0; k < r.frames.size(); ++k) {
+    const std::int64_t from_first_ns = r.frames[k].exposure_mid_ns - r.frames[0].exposure_mid_ns;
+    const std::int64_t want_ns = (s.exposure_start[k] - s.exposure_start[0]).ns();
+    if (std::llabs(from_first_ns - want_ns) > 2 || r.frames[k].sequence != k)
+      ++off;
+  }
+  EXPECT_EQ(off, 0u);
+  EXPECT_EQ(c.mid_errors, 0u);
+  // The test pattern at 4 ms of the model's 10 ms reference exposure: squares
+  // of 16 and 80 (half each, the first 8 pixels carry the frame counter).
+  EXPECT_NEAR(c.mean_intensity, 48.0, 0.1);
+  std::printf("camera 20 Hz: %llu frames, ring high water %zu of %zu, mean intensity %.2f\n",
+              static_cast<unsigned long long>(c.sink.taken), c.ring_high_water, c.ring_capacity,
+              c.mean_intensity);
+}
+
+// GIVEN the drive with its camera WHEN 30 s of frames are lost on the link
+// (every one) and 20 s more with probability 0.5 (seed 7) THEN each lost
+// frame is counted as lost on the link and seen by the camera thread as a
+// sequence gap, no frame is dropped for any other cause, and the navigation
+// is bit for bit that of the same recording without a camera.
+TEST(FirmwareCamera, GivenCameraDropFaultsThenDropsAreCountedByCauseAndNavigationIsUnaffected) {
+  const CameraRun r = run_to_end(
+      folder_config(variant("drop", true,
+                            "  - camera_drop: {from: 60, to: 90}\n"
+                            "  - camera_drop: {from: 120, to: 140, probability: 0.5, seed: 7}\n")));
+  const CameraRun without = run_to_end(folder_config(variant("none", false, "")));
+  const replay::CameraSchedule s = schedule();
+  // The frames in the windows, from camera.csv (fault times count from the
+  // first observation epoch).
+  const GpsTime zero = first_epoch();
+  std::size_t in_full = 0, in_half = 0;
+  for (const GpsTime& t : s.exposure_start) {
+    const double since_s = (t - zero).to_seconds();
+    in_full += since_s >= 60.0 && since_s < 90.0;
+    in_half += since_s >= 120.0 && since_s < 140.0;
+  }
+  ASSERT_EQ(in_full, 600u);
+  ASSERT_EQ(in_half, 400u);
+  const CameraReport& c = r.report.camera;
+  ASSERT_TRUE(c.present);
+  EXPECT_GT(c.lost_link, in_full + in_half / 4);  // about 200 of the 400
+  EXPECT_LT(c.lost_link, in_full + 3 * in_half / 4);
+  EXPECT_EQ(c.reader.dropped_sensor, c.lost_link);
+  EXPECT_EQ(c.triggered + c.lost_link, c.scheduled);
+  EXPECT_EQ(c.sink.taken, c.triggered);
+  EXPECT_EQ(c.capture_dropped + c.reader.dropped_ring_full + c.sink.dropped_late, 0u);
+  EXPECT_EQ(c.mid_errors, 0u);
+  // The same seed loses the same frames.
+  std::vector<bool> lost;
+  replay::mark_lost_frames(s, zero, 60.0, 90.0, 1.0, 1, lost);
+  replay::mark_lost_frames(s, zero, 120.0, 140.0, 0.5, 7, lost);
+  std::size_t marked = 0;
+  for (bool b : lost)
+    marked += b;
+  EXPECT_EQ(c.lost_link, marked);
+  EXPECT_FALSE(without.report.camera.present);
+  expect_same_navigation(r.nav, without.nav);
+  EXPECT_EQ(r.report.nav.lc_status, "navigating");
+  std::printf("camera_drop: %llu lost on the link (%zu in the full window, %zu in the half one)\n",
+              static_cast<unsigned long long>(c.lost_link), in_full, in_half);
+}
+
+TEST(FirmwareCamera, GivenACameraDropWithoutACameraThenTheErrorNamesTheFault) {
+  const fs::path d = variant("nocam", false, "  - camera_drop: {from: 60, to: 90}\n");
+  auto fw = Firmware::create(folder_config(d), "");
+  ASSERT_FALSE(fw.ok());
+  EXPECT_NE(fw.error().message().find("camera_drop needs a camera stream"), std::string::npos)
+      << fw.error().message();
+  EXPECT_NE(fw.error().message().find("replay.yaml:5"), std::string::npos) << fw.error().message();
+}
+
+// GIVEN a 60 s drive with the IMU at 1 kHz, GNSS at 10 Hz and the camera at
+// 20 Hz, the FIFO watermark at 5 ms WHEN it is replayed as fast as possible
+// THEN the IMU, export, receiver and camera rings do not overflow and every
+// IMU sample of the log is counted through the IMU ring and the navigation.
+TEST(FirmwareCamera,
+     GivenA1kHzImuWith10HzGnssAnd20HzCameraThenNoRingOverflowsAndEverySampleCounts) {
+  const fs::path d = temp_dir("1khz");
+  fs::remove_all(d);
+  fs::create_directories(d);
+  {
+    std::ofstream sc(d / "short.yaml");
+    sc << "trajectory:\n  segments:\n    - {kind: stop, duration_s: 25}\n"
+          "    - {kind: accelerate, speed_m_s: 8}\n    - {kind: cruise, duration_s: 20}\n"
+          "    - {kind: decelerate}\n    - {kind: stop, duration_s: 5}\n";
+  }
+  const fs::path out = d / "sim";
+  ASSERT_EQ(run_command(kGiciSim + " --seed 3 -c " + (d / "short.yaml").string() +
+                        " --imu-rate 1000 --gnss-rate 10 --camera-rate 20 -o " + out.string()),
+            0);
+  FirmwareConfig cfg = folder_config(out);
+  cfg.replay.imu_watermark_ms = 5;
+  const CameraRun r = run_to_end(cfg);
+  const FirmwareReport& rep = r.report;
+  ASSERT_TRUE(rep.imu.present);
+  EXPECT_NEAR(rep.replay.imu_rate_hz, 1000.0, 1e-6);
+  EXPECT_NE(rep.replay.imu_model.find("watermark 5 frames"), std::string::npos)
+      << rep.replay.imu_model;
+  EXPECT_EQ(rep.ring_overflow, 0u);
+  EXPECT_EQ(rep.imu.ring_overflow, 0u);
+  EXPECT_EQ(rep.nav.export_ring_overflow, 0u);
+  // (The PPS ring is left out: once the IMU log has ended, a max-speed
+  // replay's PPS thread is no longer held to the IMU and runs the clock on
+  // while the estimator drains the 10 Hz receiver backlog; the edges after
+  // the recording overflow it, counted. Inside the drive every edge arrives:)
+  EXPECT_GE(rep.nav.counts.pps_edges, 60u);
+  EXPECT_GE(rep.nav.clock.paired_edges, 58u);
+  EXPECT_EQ(rep.nav.clock.sequence_gaps, 0u);
+  EXPECT_EQ(rep.camera.ring_overflow, 0u);
+  EXPECT_EQ(rep.imu.reader.dropped_full, 0u);
+  EXPECT_EQ(rep.imu.driver.fifo_overflows, 0u);
+  EXPECT_EQ(rep.imu.driver.dropped_frames, 0u);
+  // Every sample inside the log's window went through the ring to the navigation.
+  const std::uint64_t in_window = rep.imu.reader.samples - rep.imu.reader.outside_window;
+  EXPECT_EQ(rep.imu.ring_pushed, in_window);
+  EXPECT_EQ(rep.nav.counts.imu_samples, in_window);
+  EXPECT_EQ(rep.nav.counts.imu_refused, 0u);
+  // The log's samples at 1 kHz over the drive, each one once.
+  EXPECT_NEAR(static_cast<double>(in_window), static_cast<double>(rep.replay.imu_records), 2.0);
+  EXPECT_EQ(rep.camera.sink.taken, rep.camera.scheduled);
+  EXPECT_GE(rep.replay.epochs, 10u * 55u);
+}
+
+}  // namespace
+}  // namespace gici::fw
