@@ -133,6 +133,55 @@ replay::CameraSchedule schedule() {
   return s.ok() ? *s : replay::CameraSchedule{};
 }
 
+TEST(CameraReplay, GivenABadCameraCsvThenTheErrorNamesTheFileTheLineAndTheReason) {
+  const fs::path d = temp_dir("csv");
+  fs::remove_all(d);
+  fs::create_directories(d);
+  const auto load = [&](const std::string& name, const std::string& text) {
+    const fs::path f = d / name;
+    std::ofstream(f) << text;
+    auto r = replay::load_camera_times(f.string());
+    return r.ok() ? std::string("ok") : std::string(r.error().message());
+  };
+  EXPECT_EQ(load("good.csv", "# c\ngps_week,gps_tow_s\n2176,10.5\n2176,10.55\n"), "ok");
+  EXPECT_NE(load("nohdr.csv", "2176,10.5\n").find("nohdr.csv:1: expected the header"),
+            std::string::npos);
+  EXPECT_NE(load("order.csv", "gps_week,gps_tow_s\n2176,10.5\n2176,10.5\n")
+                .find("order.csv:3: frame time not after the previous one"),
+            std::string::npos);
+  EXPECT_NE(load("num.csv", "gps_week,gps_tow_s\n2176,ten\n").find("num.csv:2: not 'gps_week"),
+            std::string::npos);
+  EXPECT_NE(load("empty.csv", "gps_week,gps_tow_s\n").find("empty.csv: no frames"),
+            std::string::npos);
+}
+
+TEST(CameraReplay, GivenCameraKeysAndACameraDropThenTheManifestCarriesThem) {
+  auto set = replay::parse_replay_manifest(
+      "obs: a.obs\nnav: b.rnx\ncamera: c.csv\ncamera_exposure_ms: 2.5\ncamera_seed: 9\n"
+      "faults:\n  - camera_drop: {from: 10, to: 20, probability: 0.5, seed: 7}\n",
+      "replay.yaml", "/d");
+  ASSERT_TRUE(set.ok()) << set.error().message();
+  EXPECT_EQ(set->camera, "/d/c.csv");
+  EXPECT_DOUBLE_EQ(set->camera_exposure_ms, 2.5);
+  EXPECT_EQ(set->camera_seed, 9u);
+  ASSERT_EQ(set->faults.size(), 1u);
+  EXPECT_EQ(set->faults[0].kind, replay::FaultKind::kCameraDrop);
+  EXPECT_DOUBLE_EQ(set->faults[0].probability, 0.5);
+  EXPECT_EQ(set->faults[0].seed, 7u);
+  auto bad = replay::parse_replay_manifest(
+      "obs: a.obs\nnav: b.rnx\nfaults:\n  - camera_drop: {from: 10, to: 20, probability: 1.5}\n",
+      "replay.yaml", "/d");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message().find("replay.yaml:4: camera_drop: probability 1.5"),
+            std::string::npos)
+      << bad.error().message();
+  auto exposure = replay::parse_replay_manifest("obs: a\nnav: b\ncamera_exposure_ms: 50\n",
+                                                "replay.yaml", "/d");
+  ASSERT_FALSE(exposure.ok());
+  EXPECT_NE(exposure.error().message().find("replay.yaml:3: 'camera_exposure_ms' 50"),
+            std::string::npos);
+}
+
 TEST(FirmwareCamera, GivenA20HzCameraThenEveryFrameReachesTheFrontendAtItsExposureMid) {
   const CameraRun r = run_to_end(folder_config(camera_folder()));
   const replay::CameraSchedule s = schedule();
