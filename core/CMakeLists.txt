@@ -6,8 +6,9 @@ gici_library(gici_core
   PUBLIC_DEPS Eigen3::Eigen fmt::fmt spdlog::spdlog yaml-cpp Threads::Threads)
 
 # The allocation counter replaces the global operator new/delete of whatever
-# executable links it; it is linked only into tests, benchmarks and the
-# profiling build of the firmware, never into a library.
+# executable links it; it is linked into tests, benchmarks and the firmware
+# (whose threads report their allocations), never into a library that other
+# programs use.
 add_library(gici_alloc_counter STATIC ${CMAKE_CURRENT_SOURCE_DIR}/alloc/alloc_counter.cpp)
 target_include_directories(gici_alloc_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 gici_target_flags(gici_alloc_counter)

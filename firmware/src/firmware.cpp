@@ -1211,14 +1211,16 @@ void Firmware::collect_report(double wall_seconds) {
        {&receiver_thread_, &estimator_thread_, &imu_thread_, &pps_thread_, &export_thread_}) {
     const std::int64_t cpu_ns = t->cpu_ns.load();
     if (cpu_ns >= 0)
-      report_.thread_cpu.push_back({t->name, static_cast<double>(cpu_ns) * 1e-9});
+      report_.thread_cpu.push_back({t->name, static_cast<double>(cpu_ns) * 1e-9,
+                                    t->allocations.load(), t->allocated_bytes.load()});
   }
   if (camera_) {
     report_.camera = camera_->report();
     for (const ThreadSetup* t : {&camera_thread_, &frontend_thread_}) {
       const std::int64_t cpu_ns = t->cpu_ns.load();
       if (cpu_ns >= 0)
-        report_.thread_cpu.push_back({t->name, static_cast<double>(cpu_ns) * 1e-9});
+        report_.thread_cpu.push_back({t->name, static_cast<double>(cpu_ns) * 1e-9,
+                                      t->allocations.load(), t->allocated_bytes.load()});
     }
   }
   report_.receiver_realtime = receiver_thread_.realtime_applied.load();

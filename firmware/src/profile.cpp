@@ -252,6 +252,8 @@ std::string format_profile_json(const FirmwareReport& r) {
     j.open('{');
     j.field("name", quoted(t.name));
     j.field("cpu_s", number(t.cpu_s));
+    j.field("allocations", fmt::format("{}", t.allocations));
+    j.field("allocated_bytes", fmt::format("{}", t.allocated_bytes));
     j.close('}');
   }
   j.close(']');

@@ -273,6 +273,15 @@ std::string format_report(const FirmwareReport& r) {
       r.receiver_realtime ? "SCHED_FIFO" : "normal", r.estimator_realtime ? "SCHED_FIFO" : "normal",
       r.imu.present ? (r.imu.realtime ? ", imu SCHED_FIFO" : ", imu normal") : "",
       r.memory_locked ? "locked" : "not locked");
+  if (!r.thread_cpu.empty()) {
+    put("  heap allocations while running:");
+    const char* sep = " ";
+    for (const ThreadCpuReport& t : r.thread_cpu) {
+      put("{}{} {}", sep, t.name, t.allocations);
+      sep = ", ";
+    }
+    put("\n");
+  }
   out += format_camera_report(r.camera);
   put("  board time at end: {:.3f} s; wall time {:.3f} s\n",
       static_cast<double>(r.board_time_end_ns) * 1e-9, r.wall_seconds);

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <utility>
 
+#include "gici/core/alloc_counter.hpp"
 #include "gici/core/logging.hpp"
 
 namespace gici::fw {
@@ -58,7 +59,10 @@ std::thread start_thread(ThreadSetup& setup, std::function<void()> body) {
     setup.affinity_applied.store(apply_affinity(setup));
     setup.realtime_applied.store(apply_priority(setup));
     setup.started.store(true);
+    const alloc::Mark mark;
     body();
+    setup.allocations.store(static_cast<std::int64_t>(mark.thread_allocations()));
+    setup.allocated_bytes.store(static_cast<std::int64_t>(mark.thread_bytes()));
     timespec cpu{};
     if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &cpu) == 0)
       setup.cpu_ns.store(static_cast<std::int64_t>(cpu.tv_sec) * 1'000'000'000 + cpu.tv_nsec);

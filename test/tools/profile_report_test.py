@@ -60,6 +60,12 @@ def test_profile(gici_sim, gici_fw, report, work, speed, emulator):
     check(set(threads) == {"receiver", "estimator", "imu", "pps", "export"},
           f"threads {sorted(threads)}")
     check(all(v > 0 for v in threads.values()), f"CPU times {threads}")
+    # The threads that carry device data and the export allocate nothing from
+    # their first step to their end (the estimator's Ceres solves do).
+    allocs = {t["name"]: t["allocations"] for t in data["threads"]}
+    for name in ("receiver", "imu", "pps", "export"):
+        check(allocs.get(name) == 0, f"thread {name}: {allocs.get(name)} heap allocations")
+    check(allocs.get("estimator", 0) > 0, f"estimator allocations {allocs.get('estimator')}")
     causes = {(d["stage"], d["cause"]) for d in data["drops"]}
     for key in (("export", "export ring overflow"), ("receiver", "bytes lost to a full ring"),
                 ("imu", "BMI088 FIFO overflows"), ("pps", "pps ring overflow")):

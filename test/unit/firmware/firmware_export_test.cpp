@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -152,6 +153,33 @@ TEST(FirmwareExport,
   }
   std::printf("export records: %zu (%zu bytes), %llu samples without a state yet\n", recs.size(),
               bytes.size(), static_cast<unsigned long long>(n.exported.no_state));
+}
+
+// The whole replay, start to end: the threads that carry device data (UART
+// bytes, BMI088 FIFO frames, PPS edges) allocate nothing from their first step
+// to their last; the estimator thread (which in a lockstep replay also runs the
+// export) allocates in the GNSS/INS solve: Ceres' per-epoch problem, documented
+// in docs/architecture.md (its IMU-sample path allocates nothing:
+// LooseCoupling.GivenTheSteadyStateThenImuSamplesAndStateQueriesAllocateNothing).
+TEST(FirmwareExport, GivenAWholeReplayThenTheDeviceThreadsAllocateNothingFromStartToEnd) {
+  const ExportRun& r = first_run();
+  ASSERT_TRUE(r.report.nav.present);
+  std::map<std::string, std::int64_t> allocations;
+  for (const ThreadCpuReport& t : r.report.thread_cpu)
+    allocations[t.name] = t.allocations;
+  for (const char* name : {"receiver", "imu", "pps"}) {
+    ASSERT_TRUE(allocations.count(name)) << name;
+    EXPECT_EQ(allocations[name], 0) << "thread " << name;
+  }
+  ASSERT_TRUE(allocations.count("estimator"));
+  const auto samples = static_cast<std::int64_t>(r.report.nav.exported.samples);
+  const auto epochs = static_cast<std::int64_t>(r.report.nav.counts.gnss_fed);
+  EXPECT_GT(epochs, 150);
+  EXPECT_GT(allocations["estimator"], 0) << "the counter sees Ceres' solves";
+  std::printf("allocations over the run: estimator %lld (%.0f per GNSS epoch, %lld IMU samples)\n",
+              static_cast<long long>(allocations["estimator"]),
+              static_cast<double>(allocations["estimator"]) / static_cast<double>(epochs),
+              static_cast<long long>(samples));
 }
 
 // The record's output point is the antenna (the scenario's lever arm). At a

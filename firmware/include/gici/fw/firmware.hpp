@@ -153,10 +153,13 @@ struct NavReport {
   double solve_budget_s = 0.0;  // the GNSS/INS solve's wall-time bound
 };
 
-// CPU time of one of the firmware's threads, taken as it ended.
+// CPU time and heap allocations of one of the firmware's threads, taken as it
+// ended (allocations: from the thread's first step to its end).
 struct ThreadCpuReport {
   std::string name;
   double cpu_s = 0.0;
+  std::int64_t allocations = -1;  // -1: not counted
+  std::int64_t allocated_bytes = -1;
 };
 
 struct FirmwareReport {

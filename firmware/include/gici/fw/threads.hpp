@@ -24,6 +24,11 @@ struct ThreadSetup {
   std::atomic<bool> started{false};
   // CPU time the thread used (CLOCK_THREAD_CPUTIME_ID at its end); -1 until it ended.
   std::atomic<std::int64_t> cpu_ns{-1};
+  // Heap allocations (and their bytes) the thread's body made, from its first
+  // step after the set-up above to its end (gici_alloc_counter, which the
+  // firmware links); -1 until it ended.
+  std::atomic<std::int64_t> allocations{-1};
+  std::atomic<std::int64_t> allocated_bytes{-1};
 };
 
 // Starts `body` on a new thread configured by `setup` (which must outlive it).
