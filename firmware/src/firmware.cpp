@@ -1104,10 +1104,19 @@ void Firmware::wait_for_catch_up(std::int64_t progress) {
   }
 }
 
-// Nothing is left to time once the receiver and the IMU are done.
+// Nothing is left to time once the receiver and the IMU are done. A lockstep
+// replay with an IMU ends the PPS input with the IMU: every edge up to the
+// IMU's last read is in the ring by then (the IMU thread waited for the PPS
+// to catch up), and an unpaced PPS wait would only jump the simulated clock
+// on while the receiver's backlog is read, its edges overflowing the ring in
+// a way that depends on thread timing. Nothing after the IMU log needs the
+// edges: the GNSS/INS has no samples left to time.
 void Firmware::end_pps_when_inputs_end() {
-  if (pps_ && producer_done_.load(std::memory_order_acquire) &&
-      (!imu_reader_ || imu_done_.load(std::memory_order_acquire)))
+  if (!pps_)
+    return;
+  const bool imu_over = !imu_reader_ || imu_done_.load(std::memory_order_acquire);
+  const bool receiver_over = producer_done_.load(std::memory_order_acquire);
+  if (imu_over && (receiver_over || (lockstep_ && imu_reader_)))
     pps_->cancel();
 }
 
