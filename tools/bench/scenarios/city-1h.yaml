@@ -1,0 +1,367 @@
+# gici-sim scenario for the firmware soak (tools/bench/fw-soak): a drive of just over an hour
+# -- gici-sim's default 220 s drive without its first stop, eighteen times over, after one 20 s
+# stop for the alignment. Keys not given here keep gici-sim's defaults
+# (gici-sim -c city-1h.yaml --print-config).
+trajectory:
+  segments:
+    - {kind: stop, duration_s: 20}
+    - {kind: accelerate, speed_m_s: 10}
+    - {kind: cruise, distance_m: 150}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: 90, radius_m: 12}
+    - {kind: accelerate, speed_m_s: 12}
+    - {kind: cruise, distance_m: 300}
+    - {kind: accelerate, speed_m_s: 6}
+    - {kind: turn, angle_deg: -90, radius_m: 15}
+    - {kind: cruise, distance_m: 100}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 15}
+    - {kind: accelerate, speed_m_s: 7}
+    - {kind: turn, angle_deg: 180, radius_m: 20}
+    - {kind: accelerate, speed_m_s: 11}
+    - {kind: cruise, distance_m: 250}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: -90, radius_m: 10}
+    - {kind: cruise, duration_s: 20}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 20}
+    - {kind: accelerate, speed_m_s: 10}
+    - {kind: cruise, distance_m: 150}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: 90, radius_m: 12}
+    - {kind: accelerate, speed_m_s: 12}
+    - {kind: cruise, distance_m: 300}
+    - {kind: accelerate, speed_m_s: 6}
+    - {kind: turn, angle_deg: -90, radius_m: 15}
+    - {kind: cruise, distance_m: 100}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 15}
+    - {kind: accelerate, speed_m_s: 7}
+    - {kind: turn, angle_deg: 180, radius_m: 20}
+    - {kind: accelerate, speed_m_s: 11}
+    - {kind: cruise, distance_m: 250}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: -90, radius_m: 10}
+    - {kind: cruise, duration_s: 20}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 20}
+    - {kind: accelerate, speed_m_s: 10}
+    - {kind: cruise, distance_m: 150}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: 90, radius_m: 12}
+    - {kind: accelerate, speed_m_s: 12}
+    - {kind: cruise, distance_m: 300}
+    - {kind: accelerate, speed_m_s: 6}
+    - {kind: turn, angle_deg: -90, radius_m: 15}
+    - {kind: cruise, distance_m: 100}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 15}
+    - {kind: accelerate, speed_m_s: 7}
+    - {kind: turn, angle_deg: 180, radius_m: 20}
+    - {kind: accelerate, speed_m_s: 11}
+    - {kind: cruise, distance_m: 250}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: -90, radius_m: 10}
+    - {kind: cruise, duration_s: 20}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 20}
+    - {kind: accelerate, speed_m_s: 10}
+    - {kind: cruise, distance_m: 150}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: 90, radius_m: 12}
+    - {kind: accelerate, speed_m_s: 12}
+    - {kind: cruise, distance_m: 300}
+    - {kind: accelerate, speed_m_s: 6}
+    - {kind: turn, angle_deg: -90, radius_m: 15}
+    - {kind: cruise, distance_m: 100}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 15}
+    - {kind: accelerate, speed_m_s: 7}
+    - {kind: turn, angle_deg: 180, radius_m: 20}
+    - {kind: accelerate, speed_m_s: 11}
+    - {kind: cruise, distance_m: 250}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: -90, radius_m: 10}
+    - {kind: cruise, duration_s: 20}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 20}
+    - {kind: accelerate, speed_m_s: 10}
+    - {kind: cruise, distance_m: 150}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: 90, radius_m: 12}
+    - {kind: accelerate, speed_m_s: 12}
+    - {kind: cruise, distance_m: 300}
+    - {kind: accelerate, speed_m_s: 6}
+    - {kind: turn, angle_deg: -90, radius_m: 15}
+    - {kind: cruise, distance_m: 100}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 15}
+    - {kind: accelerate, speed_m_s: 7}
+    - {kind: turn, angle_deg: 180, radius_m: 20}
+    - {kind: accelerate, speed_m_s: 11}
+    - {kind: cruise, distance_m: 250}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: -90, radius_m: 10}
+    - {kind: cruise, duration_s: 20}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 20}
+    - {kind: accelerate, speed_m_s: 10}
+    - {kind: cruise, distance_m: 150}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: 90, radius_m: 12}
+    - {kind: accelerate, speed_m_s: 12}
+    - {kind: cruise, distance_m: 300}
+    - {kind: accelerate, speed_m_s: 6}
+    - {kind: turn, angle_deg: -90, radius_m: 15}
+    - {kind: cruise, distance_m: 100}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 15}
+    - {kind: accelerate, speed_m_s: 7}
+    - {kind: turn, angle_deg: 180, radius_m: 20}
+    - {kind: accelerate, speed_m_s: 11}
+    - {kind: cruise, distance_m: 250}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: -90, radius_m: 10}
+    - {kind: cruise, duration_s: 20}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 20}
+    - {kind: accelerate, speed_m_s: 10}
+    - {kind: cruise, distance_m: 150}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: 90, radius_m: 12}
+    - {kind: accelerate, speed_m_s: 12}
+    - {kind: cruise, distance_m: 300}
+    - {kind: accelerate, speed_m_s: 6}
+    - {kind: turn, angle_deg: -90, radius_m: 15}
+    - {kind: cruise, distance_m: 100}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 15}
+    - {kind: accelerate, speed_m_s: 7}
+    - {kind: turn, angle_deg: 180, radius_m: 20}
+    - {kind: accelerate, speed_m_s: 11}
+    - {kind: cruise, distance_m: 250}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: -90, radius_m: 10}
+    - {kind: cruise, duration_s: 20}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 20}
+    - {kind: accelerate, speed_m_s: 10}
+    - {kind: cruise, distance_m: 150}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: 90, radius_m: 12}
+    - {kind: accelerate, speed_m_s: 12}
+    - {kind: cruise, distance_m: 300}
+    - {kind: accelerate, speed_m_s: 6}
+    - {kind: turn, angle_deg: -90, radius_m: 15}
+    - {kind: cruise, distance_m: 100}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 15}
+    - {kind: accelerate, speed_m_s: 7}
+    - {kind: turn, angle_deg: 180, radius_m: 20}
+    - {kind: accelerate, speed_m_s: 11}
+    - {kind: cruise, distance_m: 250}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: -90, radius_m: 10}
+    - {kind: cruise, duration_s: 20}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 20}
+    - {kind: accelerate, speed_m_s: 10}
+    - {kind: cruise, distance_m: 150}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: 90, radius_m: 12}
+    - {kind: accelerate, speed_m_s: 12}
+    - {kind: cruise, distance_m: 300}
+    - {kind: accelerate, speed_m_s: 6}
+    - {kind: turn, angle_deg: -90, radius_m: 15}
+    - {kind: cruise, distance_m: 100}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 15}
+    - {kind: accelerate, speed_m_s: 7}
+    - {kind: turn, angle_deg: 180, radius_m: 20}
+    - {kind: accelerate, speed_m_s: 11}
+    - {kind: cruise, distance_m: 250}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: -90, radius_m: 10}
+    - {kind: cruise, duration_s: 20}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 20}
+    - {kind: accelerate, speed_m_s: 10}
+    - {kind: cruise, distance_m: 150}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: 90, radius_m: 12}
+    - {kind: accelerate, speed_m_s: 12}
+    - {kind: cruise, distance_m: 300}
+    - {kind: accelerate, speed_m_s: 6}
+    - {kind: turn, angle_deg: -90, radius_m: 15}
+    - {kind: cruise, distance_m: 100}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 15}
+    - {kind: accelerate, speed_m_s: 7}
+    - {kind: turn, angle_deg: 180, radius_m: 20}
+    - {kind: accelerate, speed_m_s: 11}
+    - {kind: cruise, distance_m: 250}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: -90, radius_m: 10}
+    - {kind: cruise, duration_s: 20}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 20}
+    - {kind: accelerate, speed_m_s: 10}
+    - {kind: cruise, distance_m: 150}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: 90, radius_m: 12}
+    - {kind: accelerate, speed_m_s: 12}
+    - {kind: cruise, distance_m: 300}
+    - {kind: accelerate, speed_m_s: 6}
+    - {kind: turn, angle_deg: -90, radius_m: 15}
+    - {kind: cruise, distance_m: 100}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 15}
+    - {kind: accelerate, speed_m_s: 7}
+    - {kind: turn, angle_deg: 180, radius_m: 20}
+    - {kind: accelerate, speed_m_s: 11}
+    - {kind: cruise, distance_m: 250}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: -90, radius_m: 10}
+    - {kind: cruise, duration_s: 20}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 20}
+    - {kind: accelerate, speed_m_s: 10}
+    - {kind: cruise, distance_m: 150}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: 90, radius_m: 12}
+    - {kind: accelerate, speed_m_s: 12}
+    - {kind: cruise, distance_m: 300}
+    - {kind: accelerate, speed_m_s: 6}
+    - {kind: turn, angle_deg: -90, radius_m: 15}
+    - {kind: cruise, distance_m: 100}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 15}
+    - {kind: accelerate, speed_m_s: 7}
+    - {kind: turn, angle_deg: 180, radius_m: 20}
+    - {kind: accelerate, speed_m_s: 11}
+    - {kind: cruise, distance_m: 250}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: -90, radius_m: 10}
+    - {kind: cruise, duration_s: 20}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 20}
+    - {kind: accelerate, speed_m_s: 10}
+    - {kind: cruise, distance_m: 150}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: 90, radius_m: 12}
+    - {kind: accelerate, speed_m_s: 12}
+    - {kind: cruise, distance_m: 300}
+    - {kind: accelerate, speed_m_s: 6}
+    - {kind: turn, angle_deg: -90, radius_m: 15}
+    - {kind: cruise, distance_m: 100}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 15}
+    - {kind: accelerate, speed_m_s: 7}
+    - {kind: turn, angle_deg: 180, radius_m: 20}
+    - {kind: accelerate, speed_m_s: 11}
+    - {kind: cruise, distance_m: 250}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: -90, radius_m: 10}
+    - {kind: cruise, duration_s: 20}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 20}
+    - {kind: accelerate, speed_m_s: 10}
+    - {kind: cruise, distance_m: 150}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: 90, radius_m: 12}
+    - {kind: accelerate, speed_m_s: 12}
+    - {kind: cruise, distance_m: 300}
+    - {kind: accelerate, speed_m_s: 6}
+    - {kind: turn, angle_deg: -90, radius_m: 15}
+    - {kind: cruise, distance_m: 100}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 15}
+    - {kind: accelerate, speed_m_s: 7}
+    - {kind: turn, angle_deg: 180, radius_m: 20}
+    - {kind: accelerate, speed_m_s: 11}
+    - {kind: cruise, distance_m: 250}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: -90, radius_m: 10}
+    - {kind: cruise, duration_s: 20}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 20}
+    - {kind: accelerate, speed_m_s: 10}
+    - {kind: cruise, distance_m: 150}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: 90, radius_m: 12}
+    - {kind: accelerate, speed_m_s: 12}
+    - {kind: cruise, distance_m: 300}
+    - {kind: accelerate, speed_m_s: 6}
+    - {kind: turn, angle_deg: -90, radius_m: 15}
+    - {kind: cruise, distance_m: 100}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 15}
+    - {kind: accelerate, speed_m_s: 7}
+    - {kind: turn, angle_deg: 180, radius_m: 20}
+    - {kind: accelerate, speed_m_s: 11}
+    - {kind: cruise, distance_m: 250}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: -90, radius_m: 10}
+    - {kind: cruise, duration_s: 20}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 20}
+    - {kind: accelerate, speed_m_s: 10}
+    - {kind: cruise, distance_m: 150}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: 90, radius_m: 12}
+    - {kind: accelerate, speed_m_s: 12}
+    - {kind: cruise, distance_m: 300}
+    - {kind: accelerate, speed_m_s: 6}
+    - {kind: turn, angle_deg: -90, radius_m: 15}
+    - {kind: cruise, distance_m: 100}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 15}
+    - {kind: accelerate, speed_m_s: 7}
+    - {kind: turn, angle_deg: 180, radius_m: 20}
+    - {kind: accelerate, speed_m_s: 11}
+    - {kind: cruise, distance_m: 250}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: -90, radius_m: 10}
+    - {kind: cruise, duration_s: 20}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 20}
+    - {kind: accelerate, speed_m_s: 10}
+    - {kind: cruise, distance_m: 150}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: 90, radius_m: 12}
+    - {kind: accelerate, speed_m_s: 12}
+    - {kind: cruise, distance_m: 300}
+    - {kind: accelerate, speed_m_s: 6}
+    - {kind: turn, angle_deg: -90, radius_m: 15}
+    - {kind: cruise, distance_m: 100}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 15}
+    - {kind: accelerate, speed_m_s: 7}
+    - {kind: turn, angle_deg: 180, radius_m: 20}
+    - {kind: accelerate, speed_m_s: 11}
+    - {kind: cruise, distance_m: 250}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: -90, radius_m: 10}
+    - {kind: cruise, duration_s: 20}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 20}
+    - {kind: accelerate, speed_m_s: 10}
+    - {kind: cruise, distance_m: 150}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: 90, radius_m: 12}
+    - {kind: accelerate, speed_m_s: 12}
+    - {kind: cruise, distance_m: 300}
+    - {kind: accelerate, speed_m_s: 6}
+    - {kind: turn, angle_deg: -90, radius_m: 15}
+    - {kind: cruise, distance_m: 100}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 15}
+    - {kind: accelerate, speed_m_s: 7}
+    - {kind: turn, angle_deg: 180, radius_m: 20}
+    - {kind: accelerate, speed_m_s: 11}
+    - {kind: cruise, distance_m: 250}
+    - {kind: accelerate, speed_m_s: 5}
+    - {kind: turn, angle_deg: -90, radius_m: 10}
+    - {kind: cruise, duration_s: 20}
+    - {kind: decelerate}
+    - {kind: stop, duration_s: 20}
