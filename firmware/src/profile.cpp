@@ -155,6 +155,9 @@ void drops(Json& j, const FirmwareReport& r) {
     drop(j, "imu", "imu_samples ring overflow", r.imu.ring_overflow);
     drop(j, "imu", "BMI088 FIFO overflows", r.imu.driver.fifo_overflows);
     drop(j, "imu", "BMI088 dropped frames", r.imu.driver.dropped_frames);
+    drop(j, "imu", "samples with a clipped axis (bridged)", r.imu.reader.clipped_bridged);
+    drop(j, "imu", "samples with a clipped axis (not bridged)",
+         r.imu.reader.clipped - r.imu.reader.clipped_bridged);
   }
   if (r.nav.present) {
     const NavReport& n = r.nav;

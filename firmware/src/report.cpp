@@ -229,8 +229,10 @@ std::string format_report(const FirmwareReport& r) {
         "{}\n",
         m.ring_capacity, m.ring_pushed, m.ring_high_water, m.ring_overflow,
         m.reader.waits_for_space);
-    put("  imu thread: {} reads ({} without samples), {} samples, {} outside the recording\n",
-        m.reader.reads, m.reader.empty_reads, m.reader.samples, m.reader.outside_window);
+    put("  imu thread: {} reads ({} without samples), {} samples, {} outside the recording; "
+        "{} with a clipped axis ({} bridged with the last unclipped values); {} held steps\n",
+        m.reader.reads, m.reader.empty_reads, m.reader.samples, m.reader.outside_window,
+        m.reader.clipped, m.reader.clipped_bridged, m.reader.held_steps);
     put("  bmi088 driver: state {}; batches {} anchored, {} continued, {} unanchored, {} anchor "
         "rejects; frames accel {} gyro {}; faults: bus {}, chip id {}, overflow {}, config {}, "
         "stuck {}, FIFO data {}, interrupt timeout {}; resets {} ({} failed), transitions {}, "

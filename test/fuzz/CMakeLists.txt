@@ -257,6 +257,17 @@ add_custom_command(TARGET nav_export_fuzz_seeds POST_BUILD
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/nav_export_seeds.py ${GICI_SHARED_DATA_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/seeds/nav_export_fuzz gins-drive/gnss_1934_sf.pos)
 
+# A recording folder's camera stream (camera.csv, written by gici-sim --camera-rate). No
+# camera.csv exists in the shared data: the seed is a documented example,
+# test/fuzz/camera_times_seed.csv.
+gici_fuzzer(camera_times_fuzz
+  SOURCES camera_times_fuzz.cpp ${CMAKE_SOURCE_DIR}/host/replay/src/camera_replay.cpp
+  INCLUDES ${CMAKE_SOURCE_DIR}/host/replay/include
+  DEPS gici_core)
+add_custom_command(TARGET camera_times_fuzz_seeds POST_BUILD
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/camera_times_seed.csv
+          ${CMAKE_CURRENT_BINARY_DIR}/seeds/camera_times_fuzz/)
+
 # gici-fw recording folder manifests (replay.yaml). No manifest exists in the
 # shared data: the seed is the documented key set, test/fuzz/replay_manifest_seed.yaml.
 gici_fuzzer(replay_manifest_fuzz

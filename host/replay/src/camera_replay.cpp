@@ -3,16 +3,27 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
+#include <sstream>
 #include <string_view>
 
 namespace gici::replay {
+namespace {
+constexpr long kMaxGpsWeek = 9999;
+}  // namespace
 
 Result<CameraSchedule> load_camera_times(const std::string& path) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in)
     return make_error(Errc::kIo, "{}: cannot open", path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return parse_camera_times(text, path);
+}
+
+Result<CameraSchedule> parse_camera_times(std::string_view text, const std::string& path) {
   CameraSchedule out;
   out.source = path;
+  std::istringstream in{std::string(text)};
   std::string line;
   std::size_t line_no = 0;
   bool header = false;
@@ -33,6 +44,10 @@ Result<CameraSchedule> load_camera_times(const std::string& path) {
     char* end = nullptr;
     const long week = std::strtol(line.c_str(), &end, 10);
     bool ok = comma != std::string::npos && end == line.c_str() + comma && week >= 0;
+    // Continuous GPS weeks (week 0: 1980-01-06); 9999 is the year 2171.
+    if (ok && week > kMaxGpsWeek)
+      return make_error(Errc::kInvalidArgument, "{}:{}: GPS week {} outside 0..{}", path, line_no,
+                        week, kMaxGpsWeek);
     double tow = 0.0;
     if (ok) {
       const char* tow_text = line.c_str() + comma + 1;

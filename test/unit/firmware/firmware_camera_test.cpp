@@ -153,6 +153,10 @@ TEST(CameraReplay, GivenABadCameraCsvThenTheErrorNamesTheFileTheLineAndTheReason
             std::string::npos);
   EXPECT_NE(load("empty.csv", "gps_week,gps_tow_s\n").find("empty.csv: no frames"),
             std::string::npos);
+  // A week whose time in ns would overflow (found by camera_times_fuzz).
+  EXPECT_NE(load("week.csv", "gps_week,gps_tow_s\n216802726,0.1\n")
+                .find("week.csv:2: GPS week 216802726 outside 0..9999"),
+            std::string::npos);
 }
 
 TEST(CameraReplay, GivenCameraKeysAndACameraDropThenTheManifestCarriesThem) {

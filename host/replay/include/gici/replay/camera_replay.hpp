@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "gici/core/result.hpp"
@@ -22,6 +23,8 @@ struct CameraSchedule {
 };
 
 Result<CameraSchedule> load_camera_times(const std::string& path);
+// The same from the file's text; `path` names it in errors.
+Result<CameraSchedule> parse_camera_times(std::string_view text, const std::string& path);
 
 // Which frames a camera_drop window [from_s, to_s) (seconds from `zero`)
 // loses: every one with probability 1, else each with `probability` from a
