@@ -163,7 +163,11 @@ class PacedUart final : public hal::Uart {
 };
 
 // The PPS input held to the IMU thread like the receiver UART (max-speed
-// replay with an IMU): its waits never run the simulated clock ahead.
+// replay with an IMU): its waits never run the simulated clock ahead. It ends
+// with the IMU log: by then every edge up to the IMU's last read has been
+// taken (the IMU thread waited for it), and an unpaced wait after it would
+// jump the clock on while the receiver's backlog is read, how far depending
+// on thread timing.
 class PacedPps final : public hal::PpsSource {
  public:
   PacedPps(hal::PpsSource& inner, const ImuPacer& pacer, const hal::Clock& clock,
@@ -172,8 +176,12 @@ class PacedPps final : public hal::PpsSource {
 
   Result<hal::PpsEdge> wait_edge(std::int64_t timeout_ns) override {
     const std::optional<std::int64_t> t = pacer_.bounded_timeout(timeout_ns, cancelled_, reached_);
-    if (!t)
-      return inner_.wait_edge(timeout_ns);
+    if (!t) {
+      if (cancelled_.load(std::memory_order_acquire))
+        return inner_.wait_edge(timeout_ns);  // reports the cancellation
+      return make_error(Errc::kEndOfStream, "{}: the IMU log has ended (lockstep replay)",
+                        inner_.name());
+    }
     const std::int64_t deadline = clock_.now() + *t;
     Result<hal::PpsEdge> r = inner_.wait_edge(*t);
     if (!r.ok() && r.error().code() == Errc::kTimeout) {
