@@ -19,9 +19,10 @@ set(GICI_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=un
 # code under test is compiled into it (so it carries the coverage instrumentation)
 # and a seed corpus folder <build>/test/fuzz/seeds/<name> filled at build time
 # from the real data files named relative to GICI_SHARED_DATA_DIR (read in place,
-# never copied into the source tree; missing files are skipped).
+# never copied into the source tree; missing files are skipped) and from the
+# SEED_FILES of this folder (examples written for formats the data has no file of).
 function(gici_fuzzer name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;INCLUDES;SEEDS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;INCLUDES;SEEDS;SEED_FILES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_compile_options(${name} PRIVATE ${GICI_FUZZ_FLAGS})
   target_link_options(${name} PRIVATE ${GICI_FUZZ_FLAGS})
@@ -36,6 +37,10 @@ function(gici_fuzzer name)
   foreach(seed ${ARG_SEEDS})
     list(APPEND copies COMMAND ${CMAKE_COMMAND} -DSOURCE=${GICI_SHARED_DATA_DIR}/${seed}
          -DDESTINATION=${seed_dir} -P ${CMAKE_CURRENT_SOURCE_DIR}/copy_seed.cmake)
+  endforeach()
+  foreach(file ${ARG_SEED_FILES})
+    list(APPEND copies COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/${file}
+         ${seed_dir}/)
   endforeach()
   add_custom_target(${name}_seeds ${CMAKE_COMMAND} -E make_directory ${seed_dir} ${copies}
                     COMMENT "Seed corpus for ${name} from ${GICI_SHARED_DATA_DIR}")
@@ -177,10 +182,8 @@ gici_fuzzer(pos_config_fuzz
   INCLUDES ${CMAKE_SOURCE_DIR}/tools/pos ${CMAKE_SOURCE_DIR}/estimator/gnss/include
            ${CMAKE_SOURCE_DIR}/estimator/graph/include
            ${CMAKE_SOURCE_DIR}/drivers/solution/include
-  DEPS gici_core)
-add_custom_command(TARGET pos_config_fuzz_seeds POST_BUILD
-  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/pos_config_seed.yaml
-          ${CMAKE_CURRENT_BINARY_DIR}/seeds/pos_config_fuzz/)
+  DEPS gici_core
+  SEED_FILES pos_config_seed.yaml)
 
 # Ambiguity resolution (no decoder: the input is the float problem itself,
 # see ambiguity_fuzz.cpp; seeds from ambiguity_seeds.py) and the cycle-slip
@@ -225,10 +228,8 @@ gici_fuzzer(imu_gici_csv_fuzz
   SOURCES imu_gici_csv_fuzz.cpp ${CMAKE_SOURCE_DIR}/drivers/imu_log/src/gici_csv.cpp
   INCLUDES ${CMAKE_SOURCE_DIR}/drivers/imu_log/include
   DEPS gici_core
-  SEEDS gins-walk/imu_1730.csv)
-add_custom_command(TARGET imu_gici_csv_fuzz_seeds POST_BUILD
-  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/imu_gici_csv_seed.csv
-          ${CMAKE_CURRENT_BINARY_DIR}/seeds/imu_gici_csv_fuzz/)
+  SEEDS gins-walk/imu_1730.csv
+  SEED_FILES imu_gici_csv_seed.csv)
 
 # gici-sim scenario files (YAML). No scenario file exists in the shared data:
 # the seed is the default scenario as gici-sim writes it, test/fuzz/scenario_seed.yaml.
@@ -238,10 +239,8 @@ gici_fuzzer(scenario_yaml_fuzz
           ${CMAKE_SOURCE_DIR}/host/sim/scenario/src/defaults.cpp
   INCLUDES ${CMAKE_SOURCE_DIR}/host/sim/scenario/include ${CMAKE_SOURCE_DIR}/estimator/ins/include
            ${CMAKE_SOURCE_DIR}/estimator/gnss/include
-  DEPS gici_core)
-add_custom_command(TARGET scenario_yaml_fuzz_seeds POST_BUILD
-  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/scenario_seed.yaml
-          ${CMAKE_CURRENT_BINARY_DIR}/seeds/scenario_yaml_fuzz/)
+  DEPS gici_core
+  SEED_FILES scenario_seed.yaml)
 
 # IMU-rate export decoders: the binary navigation record and the CAN frames
 # (drivers/nav_export). No capture of either exists: the seeds are records and
@@ -263,17 +262,13 @@ add_custom_command(TARGET nav_export_fuzz_seeds POST_BUILD
 gici_fuzzer(camera_times_fuzz
   SOURCES camera_times_fuzz.cpp ${CMAKE_SOURCE_DIR}/host/replay/src/camera_replay.cpp
   INCLUDES ${CMAKE_SOURCE_DIR}/host/replay/include
-  DEPS gici_core)
-add_custom_command(TARGET camera_times_fuzz_seeds POST_BUILD
-  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/camera_times_seed.csv
-          ${CMAKE_CURRENT_BINARY_DIR}/seeds/camera_times_fuzz/)
+  DEPS gici_core
+  SEED_FILES camera_times_seed.csv)
 
 # gici-fw recording folder manifests (replay.yaml). No manifest exists in the
 # shared data: the seed is the documented key set, test/fuzz/replay_manifest_seed.yaml.
 gici_fuzzer(replay_manifest_fuzz
   SOURCES replay_manifest_fuzz.cpp ${CMAKE_SOURCE_DIR}/host/replay/src/replay_manifest.cpp
   INCLUDES ${CMAKE_SOURCE_DIR}/host/replay/include
-  DEPS gici_core)
-add_custom_command(TARGET replay_manifest_fuzz_seeds POST_BUILD
-  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/replay_manifest_seed.yaml
-          ${CMAKE_CURRENT_BINARY_DIR}/seeds/replay_manifest_fuzz/)
+  DEPS gici_core
+  SEED_FILES replay_manifest_seed.yaml)
