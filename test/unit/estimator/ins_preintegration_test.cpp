@@ -193,7 +193,7 @@ TEST(Preintegration, CovarianceMatchesMonteCarloOfTheNoiseDensities) {
   const Trajectory traj(true);
   constexpr double kRate = 100.0;
   constexpr int kSteps = 100;
-  constexpr int kRuns = 1000;
+  constexpr int kRuns = 4000;
   PreintegrationConfig config;
   config.max_samples = kSteps;
   std::vector<Truth> samples;
@@ -208,8 +208,12 @@ TEST(Preintegration, CovarianceMatchesMonteCarloOfTheNoiseDensities) {
       Eigen::Vector3d a = 0.5 * (samples[k - 1].accel + samples[k].accel);
       Eigen::Vector3d g = 0.5 * (samples[k - 1].gyro + samples[k].gyro);
       if (rng != nullptr) {
-        a += sa * Eigen::Vector3d(n(*rng), n(*rng), n(*rng));
-        g += sg * Eigen::Vector3d(n(*rng), n(*rng), n(*rng));
+        // One draw per statement: the order of a constructor's arguments is
+        // unspecified, and the draws must go to the same axes on every compiler.
+        for (int i = 0; i < 3; ++i)
+          a[i] += sa * n(*rng);
+        for (int i = 0; i < 3; ++i)
+          g[i] += sg * n(*rng);
       }
       EXPECT_TRUE(pre.add(1.0 / kRate, a, g).ok());
     }
@@ -228,8 +232,11 @@ TEST(Preintegration, CovarianceMatchesMonteCarloOfTheNoiseDensities) {
   }
   mc /= kRuns;
   const Eigen::Matrix<double, 9, 9> model = clean.covariance().topLeftCorner<9, 9>();
-  // Each entry, normalised by the standard deviations, within 0.1 (the
-  // sampling error of 1000 runs is about 0.03).
+  // Each entry, normalised by the standard deviations, within 0.1: the
+  // sampling error of a variance estimated from N runs is sqrt(2 / N) of it,
+  // 0.022 at 4000 runs (at 1000 runs, 0.045, the bound was 2.2 sigma, and one
+  // of the 81 entries went past it with another draw order), that of a
+  // normalised covariance at most as large.
   for (int r = 0; r < 9; ++r)
     for (int c = 0; c < 9; ++c) {
       const double norm = std::sqrt(model(r, r) * model(c, c));
