@@ -383,6 +383,10 @@ Status Firmware::open_sim_folder(const std::string& dir, sim::SimBackend& backen
       options.outages.push_back({fault_gps(f.from_s), fault_gps(f.to_s)});
     if (f.kind == replay::FaultKind::kSatelliteBias)
       options.biases.push_back({f.sat, f.metres, fault_gps(f.from_s), fault_gps(f.to_s)});
+    if (f.kind == replay::FaultKind::kLateMessages) {
+      options.late.push_back({fault_gps(f.from_s), fault_gps(f.to_s), std::llround(f.min_ms * 1e6),
+                              std::llround(f.max_ms * 1e6), f.seed});
+    }
     const bool timing_fault = f.kind == replay::FaultKind::kPpsLoss ||
                               f.kind == replay::FaultKind::kClockStep ||
                               f.kind == replay::FaultKind::kImuStuckAxis ||
@@ -414,6 +418,9 @@ Status Firmware::open_sim_folder(const std::string& dir, sim::SimBackend& backen
   report_.replay.faults = faults_.size();
   report_.replay.outage_epochs = stats.outage_epochs;
   report_.replay.biased_signals = stats.biased_signals;
+  report_.replay.late_epochs = stats.late_epochs;
+  report_.replay.overtaken_epochs = stats.overtaken_epochs;
+  report_.replay.max_delay_ns = stats.max_delay_ns;
   GICI_RETURN_IF_ERROR(replay::schedule_replay(*plan, uart));
   report_.replay.bytes = plan->bytes.size();
   report_.replay.bursts = plan->bursts.size();
@@ -639,6 +646,7 @@ Status Firmware::open_navigation(sim::SimBackend& backend, const std::string& di
   if (lockstep_)
     nav.lc.max_solver_time_s = kLockstepSolveTimeS;
   report_.nav.solve_budget_s = nav.lc.max_solver_time_s;
+  report_.nav.max_gnss_lateness_s = nav.max_gnss_lateness_s;
   for (int k = 0; k < 3; ++k)
     report_.nav.lever_arm_m[static_cast<std::size_t>(k)] = nav.lc.lever_arm_body_m[k];
   report_.nav.non_holonomic = nav.lc.non_holonomic;

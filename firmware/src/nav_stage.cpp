@@ -27,6 +27,14 @@ Result<std::unique_ptr<NavStage>> NavStage::create(const NavStageConfig& config)
                       "navigation: max_time_sigma_ns must be positive and finite (got {})",
                       config.max_time_sigma_ns);
   }
+  const double window_s =
+      (config.lc.window_size - 2) * config.lc.max_imu_interval_s + config.lc.max_gnss_delay_s;
+  if (!(config.max_gnss_lateness_s > 0.0) || config.max_gnss_lateness_s > window_s) {
+    return make_error(Errc::kInvalidArgument,
+                      "navigation: max_gnss_lateness_s {} s (above 0, at most the {} s the "
+                      "estimator's window surely spans)",
+                      config.max_gnss_lateness_s, window_s);
+  }
   std::unique_ptr<NavStage> stage(new NavStage(config));
   auto lc = ins::LcEstimator::create(config.lc);
   if (!lc.ok())
@@ -67,12 +75,34 @@ void NavStage::advance(std::int64_t now_ns) noexcept {
   publish_clock();
 }
 
-void NavStage::on_spp_solution(const gnss::SppSolution& solution) noexcept {
+// An epoch more than max_gnss_lateness_s late: counted and logged, not fed.
+bool NavStage::too_late(GpsTime time, std::int64_t board_ns, std::int64_t arrival_ns) noexcept {
+  const std::int64_t lateness_ns = arrival_ns - board_ns;
+  if (static_cast<double>(lateness_ns) <= config_.max_gnss_lateness_s * 1e9) {
+    counts_.gnss_lateness_ns_max = std::max(counts_.gnss_lateness_ns_max, lateness_ns);
+    if (board_ns < newest_fed_ns_)
+      ++counts_.gnss_out_of_order;
+    newest_fed_ns_ = std::max(newest_fed_ns_, board_ns);
+    return false;
+  }
+  ++counts_.gnss_late_dropped;
+  GICI_LOG_RATE_LIMITED(late_log_, arrival_ns, log::Level::kWarn,
+                        "navigation: GNSS epoch week {} {:.3f} s GPST arrived {:.3f} s late "
+                        "(limit {:.3f} s): dropped",
+                        time.week(), static_cast<double>(time.tow_ns()) * 1e-9,
+                        static_cast<double>(lateness_ns) * 1e-9, config_.max_gnss_lateness_s);
+  return true;
+}
+
+void NavStage::on_spp_solution(const gnss::SppSolution& solution,
+                               std::int64_t arrival_ns) noexcept {
   ++counts_.gnss_epochs;
   const timing::BoardConversion board = clock_.to_board(solution.time);
   if (!solution.ok()) {
     ++counts_.gnss_not_solved;
     if (fine(board.quality) && board.sigma_ns <= config_.max_time_sigma_ns) {
+      if (too_late(solution.time, board.board_ns, arrival_ns))
+        return;
       ++counts_.gnss_coasted;
       queue_pending(Pending{solution.time, board.board_ns, board.sigma_ns, board.quality, false});
       if (have_imu_)
@@ -84,6 +114,8 @@ void NavStage::on_spp_solution(const gnss::SppSolution& solution) noexcept {
     ++counts_.gnss_without_time;
     return;
   }
+  if (too_late(solution.time, board.board_ns, arrival_ns))
+    return;
   ins::GnssFix fix;
   fix.t = BoardTime::from_ns(board.board_ns);
   fix.position_ecef_m = solution.position_ecef_m;
@@ -149,7 +181,13 @@ void NavStage::record_due(std::int64_t imu_t_ns) noexcept {
     if (p.board_ns > imu_t_ns)
       return;
     ins::LcOutput out;
-    if (lc_->state_at(BoardTime::from_ns(p.board_ns), &out)) {
+    // Behind the newest state (it came after a newer epoch): the window's
+    // estimate at its state.
+    const bool late = !lc_->state_at(BoardTime::from_ns(p.board_ns), &out);
+    if (late && !lc_->window_state_at(BoardTime::from_ns(p.board_ns), &out)) {
+      ++counts_.epochs_unsolved;
+    } else {
+      counts_.epochs_late += late ? 1 : 0;
       ++counts_.epochs_solved;
       const auto status = static_cast<std::size_t>(out.status);
       if (status < counts_.by_status.size())
@@ -162,6 +200,7 @@ void NavStage::record_due(std::int64_t imu_t_ns) noexcept {
         e.time_quality = p.quality;
         e.status = out.status;
         e.gnss_used = p.gnss_used;
+        e.late = late;
         e.antenna_position_ecef_m = out.antenna_position_ecef_m;
         e.velocity_ecef_m_s = out.state.v_m_s;
         const Eigen::Quaterniond q(out.state.r_eb);
@@ -179,7 +218,7 @@ void NavStage::record_due(std::int64_t imu_t_ns) noexcept {
 void NavLogRouter::on_observations(const ObsEpoch& epoch, const drivers::tersus::Oem4Frame& frame) {
   spp_.on_observations(epoch, frame);
   if (nav_ != nullptr)
-    nav_->on_spp_solution(spp_.last_solution());
+    nav_->on_spp_solution(spp_.last_solution(), stream_.current_chunk_t_ns());
   if (status_ != nullptr)
     status_->on_epoch(spp_.last_solution(), nav_);
 }

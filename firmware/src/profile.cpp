@@ -167,6 +167,7 @@ void drops(Json& j, const FirmwareReport& r) {
     drop(j, "clock model", "spurious edges", n.clock.spurious_edges);
     drop(j, "navigation", "GNSS epochs without a fine time", n.counts.gnss_without_time);
     drop(j, "navigation", "GNSS epochs refused", n.counts.gnss_refused);
+    drop(j, "navigation", "GNSS epochs too late", n.counts.gnss_late_dropped);
     drop(j, "navigation", "IMU samples refused", n.counts.imu_refused);
     const ExportCounters& e = n.exported;
     drop(j, "export", "export ring overflow", n.export_ring_overflow);

@@ -112,6 +112,10 @@ void append_nav(Appender& put, const NavReport& n) {
       n.clock.steps_detected);
   put("    GNSS epochs: {} offered, {} fed, {} without a fine time, {} not solved, {} refused\n",
       c.gnss_epochs, c.gnss_fed, c.gnss_without_time, c.gnss_not_solved, c.gnss_refused);
+  put("    late GNSS epochs: {} dropped (over {:.1f} s), {} fed out of order, latest fed {:.3f} s; "
+      "{} solutions from the window\n",
+      c.gnss_late_dropped, n.max_gnss_lateness_s, c.gnss_out_of_order,
+      static_cast<double>(c.gnss_lateness_ns_max) * 1e-9, c.epochs_late);
   put("    IMU samples: {} ({} refused); estimator status at the end: {}\n", c.imu_samples,
       c.imu_refused, n.lc_status);
   put("    epoch solutions: {}", c.epochs_solved);

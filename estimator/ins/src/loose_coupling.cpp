@@ -1149,6 +1149,29 @@ struct LcEstimator::Impl {
       out->status = LcStatus::kDeadReckoning;
     return true;
   }
+
+  bool window_state_at(BoardTime t, LcOutput* out) const noexcept {
+    if (stage != Stage::kGraph)
+      return false;
+    for (int i = 0; i < graph->num_states(); ++i) {
+      const graph::StateId st = graph->state_at(i);
+      if (graph->state_time(st).value() != t)
+        continue;
+      NavState s;
+      ImuBias b;
+      read_state(st, &s, &b);
+      out->t = t;
+      out->state = s;
+      out->bias = b;
+      out->antenna_position_ecef_m = s.p_m + s.r_eb * config.lever_arm_body_m;
+      out->since_gnss_s = slots[static_cast<std::size_t>(st.index)].has_gnss
+                              ? 0.0
+                              : std::max(0.0, (t - newest_gnss_t).to_seconds());
+      out->status = status();
+      return true;
+    }
+    return false;
+  }
 };
 
 LcEstimator::LcEstimator(const LcConfig& config)
@@ -1186,6 +1209,9 @@ LcStatus LcEstimator::status() const noexcept {
 }
 bool LcEstimator::state_at(BoardTime t, LcOutput* out) const noexcept {
   return impl_->state_at(t, out);
+}
+bool LcEstimator::window_state_at(BoardTime t, LcOutput* out) const noexcept {
+  return impl_->window_state_at(t, out);
 }
 bool LcEstimator::latest(LcOutput* out) const noexcept {
   return impl_->have_imu && impl_->state_at(impl_->last_imu.t, out);

@@ -53,7 +53,7 @@ struct FaultSpec {
   FaultKind kind;
   std::string_view keys;  // the keys it takes, for messages
 };
-constexpr std::array<FaultSpec, 10> kFaultSpecs{{
+constexpr std::array<FaultSpec, 11> kFaultSpecs{{
     {"gnss_outage", FaultKind::kGnssOutage, "from, to"},
     {"satellite_bias", FaultKind::kSatelliteBias, "sat, metres, from, to"},
     {"uart_garbage", FaultKind::kUartGarbage, "at, bytes, seed"},
@@ -64,6 +64,7 @@ constexpr std::array<FaultSpec, 10> kFaultSpecs{{
     {"imu_fifo_overflow", FaultKind::kImuFifoOverflow, "at, pause_s"},
     {"imu_saturation", FaultKind::kImuSaturation, "die, axis, from, to, value"},
     {"camera_drop", FaultKind::kCameraDrop, "from, to, probability, seed"},
+    {"late_messages", FaultKind::kLateMessages, "at, duration, min_ms, max_ms, seed"},
 }};
 
 // Longest hold of the IMU reader (imu_fifo_overflow) and largest saturating
@@ -71,6 +72,8 @@ constexpr std::array<FaultSpec, 10> kFaultSpecs{{
 // 2000 deg/s).
 constexpr double kMaxPauseS = 60.0;
 constexpr double kMaxSaturationInput = 1e5;
+// Longest delay of an epoch's logs (late_messages).
+constexpr double kMaxLateMs = 60'000.0;
 
 // Largest number of bytes one uart_garbage / uart_drop item may touch.
 constexpr double kMaxFaultBytes = 1 << 20;
@@ -192,7 +195,7 @@ Result<ReplayFault> parse_fault(std::string_view item, std::string_view where) {
     return make_error(Errc::kInvalidArgument,
                       "{}: unknown fault '{}' (gnss_outage, satellite_bias, uart_garbage, "
                       "uart_drop, pps_loss, clock_step, imu_stuck_axis, imu_fifo_overflow, "
-                      "imu_saturation, camera_drop)",
+                      "imu_saturation, camera_drop, late_messages)",
                       where, name.substr(0, 40));
   }
   const std::string at = fmt::format("{}: {}", where, spec->name);
@@ -203,7 +206,7 @@ Result<ReplayFault> parse_fault(std::string_view item, std::string_view where) {
   fault.kind = spec->kind;
   bool has_from = false, has_to = false, has_at = false, has_sat = false, has_metres = false,
        has_bytes = false, has_ns = false, has_die = false, has_axis = false, has_pause = false,
-       has_value = false;
+       has_value = false, has_duration = false, has_min_ms = false, has_max_ms = false;
   while (!trim(body).empty()) {
     const std::size_t comma = body.find(',');
     const std::string_view pair = body.substr(0, comma);
@@ -293,6 +296,16 @@ Result<ReplayFault> parse_fault(std::string_view item, std::string_view where) {
                           kMaxSaturationInput);
       fault.value = *x;
       has_value = true;
+    } else if (key == "duration") {
+      if (!(*x > 0.0))
+        return make_error(Errc::kInvalidArgument, "{}: duration {} s (above 0)", at, *x);
+      fault.duration_s = *x;
+      has_duration = true;
+    } else if (key == "min_ms" || key == "max_ms") {
+      if (!(*x >= 0.0 && *x <= kMaxLateMs))
+        return make_error(Errc::kInvalidArgument, "{}: {} {} (0..{} ms)", at, key, *x, kMaxLateMs);
+      (key == "min_ms" ? fault.min_ms : fault.max_ms) = *x;
+      (key == "min_ms" ? has_min_ms : has_max_ms) = true;
     }
   }
   const auto missing = [&](bool given, std::string_view key) -> Status {
@@ -331,6 +344,15 @@ Result<ReplayFault> parse_fault(std::string_view item, std::string_view where) {
     GICI_RETURN_IF_ERROR(missing(has_value, "value"));
   if (fault.kind == FaultKind::kImuFifoOverflow)
     GICI_RETURN_IF_ERROR(missing(has_pause, "pause_s"));
+  if (fault.kind == FaultKind::kLateMessages) {
+    GICI_RETURN_IF_ERROR(missing(has_duration, "duration"));
+    GICI_RETURN_IF_ERROR(missing(has_min_ms, "min_ms"));
+    GICI_RETURN_IF_ERROR(missing(has_max_ms, "max_ms"));
+    if (fault.max_ms < fault.min_ms)
+      return make_error(Errc::kInvalidArgument, "{}: max_ms {} is below min_ms {}", at,
+                        fault.max_ms, fault.min_ms);
+    fault.to_s = fault.from_s + fault.duration_s;
+  }
   return fault;
 }
 

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <array>
+#include <limits>
 #include <memory>
+#include <random>
 #include <span>
 #include <utility>
 
@@ -41,6 +43,23 @@ Result<std::size_t> encode_ephemeris(const KeplerEphemeris& eph, GpsTime time,
       encodable = false;
       return std::size_t{0};
   }
+}
+
+// Late epochs: the bursts in the order they are sent, their bytes moved to
+// match so that the plan's offsets increase with time again (the stream
+// faults, insert_garbage and drop_bytes, rely on that).
+void put_in_time_order(ReplayPlan& plan) {
+  std::stable_sort(plan.bursts.begin(), plan.bursts.end(),
+                   [](const ReplayBurst& a, const ReplayBurst& b) { return a.t_ns < b.t_ns; });
+  std::vector<std::uint8_t> bytes;
+  bytes.reserve(plan.bytes.size());
+  for (ReplayBurst& b : plan.bursts) {
+    const std::uint64_t offset = bytes.size();
+    bytes.insert(bytes.end(), plan.bytes.begin() + static_cast<std::ptrdiff_t>(b.offset),
+                 plan.bytes.begin() + static_cast<std::ptrdiff_t>(b.offset + b.size));
+    b.offset = offset;
+  }
+  plan.bytes = std::move(bytes);
 }
 
 }  // namespace
@@ -130,6 +149,20 @@ Result<ReplayPlan> plan_rinex_replay(const std::string& obs_path,
   std::optional<GpsTime> previous;
   std::int64_t last_time_log_s = 0;
   tersus::Oem4FrameOptions frame_options;
+  // Late messages: one generator per window; the bursts' times without delay
+  // stay increasing, the delays are added on top and the plan put back in
+  // time order at the end.
+  std::vector<std::mt19937_64> late_generators;
+  for (const ReplayLateEpochs& l : options.late)
+    late_generators.emplace_back(l.seed);
+  std::int64_t last_plain_ns = 0;
+  std::vector<std::int64_t> epoch_sent_ns;  // by epoch in time order: its burst's time
+  const auto schedule_at = [&](std::int64_t plain_ns, std::int64_t delay_ns) {
+    if (!plan.bursts.empty())
+      plain_ns = std::max(plain_ns, last_plain_ns);
+    last_plain_ns = plain_ns;
+    return plain_ns + delay_ns;
+  };
   for (;;) {
     if (options.max_epochs != 0 && st.epochs >= options.max_epochs)
       break;
@@ -151,6 +184,17 @@ Result<ReplayPlan> plan_rinex_replay(const std::string& obs_path,
       st.first_epoch = epoch->time;
     st.last_epoch = epoch->time;
     ++st.epochs;
+    std::int64_t delay_ns = 0;
+    for (std::size_t i = 0; i < options.late.size(); ++i) {
+      const ReplayLateEpochs& l = options.late[i];
+      if (epoch->time < l.begin || epoch->time >= l.end)
+        continue;
+      std::uniform_int_distribution<std::int64_t> draw(l.min_delay_ns, l.max_delay_ns);
+      delay_ns = draw(late_generators[i]);
+      ++st.late_epochs;
+      st.max_delay_ns = std::max(st.max_delay_ns, delay_ns);
+      break;
+    }
 
     // TIME logs for the whole seconds in (previous epoch, this epoch], each its
     // own burst (the PPS message comes before the epoch's logs).
@@ -174,10 +218,8 @@ Result<ReplayPlan> plan_rinex_replay(const std::string& obs_path,
         ++plan.frames;
         ++frame_options.sequence;
         ++st.time_logs;
-        std::int64_t t_ns =
-            options.start_ns + options.time_log_latency_ns + (second - *origin).ns();
-        if (!plan.bursts.empty())
-          t_ns = std::max(t_ns, plan.bursts.back().t_ns);
+        const std::int64_t t_ns = schedule_at(
+            options.start_ns + options.time_log_latency_ns + (second - *origin).ns(), delay_ns);
         plan.bursts.push_back({t_ns, offset, plan.bytes.size() - offset});
         if (plan.first_gps_ms < 0)
           plan.first_gps_ms = gps_ms(second);
@@ -265,15 +307,26 @@ Result<ReplayPlan> plan_rinex_replay(const std::string& obs_path,
     }
     if (plan.bytes.size() == burst_offset)
       continue;
-    std::int64_t t_ns = options.start_ns + options.latency_ns + (epoch->time - *origin).ns();
-    if (!plan.bursts.empty())
-      t_ns = std::max(t_ns, plan.bursts.back().t_ns);
+    const std::int64_t t_ns =
+        schedule_at(options.start_ns + options.latency_ns + (epoch->time - *origin).ns(), delay_ns);
+    if (!options.late.empty())
+      epoch_sent_ns.push_back(t_ns);
     plan.bursts.push_back({t_ns, burst_offset, plan.bytes.size() - burst_offset});
     if (plan.first_gps_ms < 0)
       plan.first_gps_ms = gps_ms(epoch->time);
     plan.last_gps_ms = gps_ms(epoch->time);
   }
   st.ephemerides_after_end = due.size() - next_due;
+  if (st.late_epochs > 0) {
+    // Epochs a newer one overtakes: sent after the earliest of those after them.
+    std::int64_t earliest_newer_ns = std::numeric_limits<std::int64_t>::max();
+    for (auto it = epoch_sent_ns.rbegin(); it != epoch_sent_ns.rend(); ++it) {
+      if (*it > earliest_newer_ns)
+        ++st.overtaken_epochs;
+      earliest_newer_ns = std::min(earliest_newer_ns, *it);
+    }
+    put_in_time_order(plan);
+  }
   if (st.epochs == 0)
     return make_error(Errc::kInvalidArgument, "{}: no observation epochs", obs_path);
   return plan;

@@ -18,6 +18,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -163,11 +164,12 @@ TEST(ReplayFaults, GivenAFaultsListThenEveryKindIsParsedWithItsWindow) {
       "  - imu_stuck_axis: {die: gyro, axis: z, from: 10, to: 20}\n"
       "  - imu_fifo_overflow: {at: 80, pause_s: 2.5}\n"
       "  - imu_saturation: {die: accel, axis: x, from: 90, to: 90.25, value: -300}\n"
+      "  - late_messages: {at: 100, duration: 30, min_ms: 50, max_ms: 2500, seed: 7}\n"
       "imu: c.csv\n";
   auto set = replay::parse_replay_manifest(text, "m", "/d");
   ASSERT_TRUE(set.ok()) << set.error().message();
   EXPECT_EQ(set->imu, "/d/c.csv") << "a key after the list ends it";
-  ASSERT_EQ(set->faults.size(), 9u);
+  ASSERT_EQ(set->faults.size(), 10u);
   const auto& f = set->faults;
   EXPECT_EQ(f[0].kind, replay::FaultKind::kGnssOutage);
   EXPECT_EQ(f[0].from_s, 60.0);
@@ -198,6 +200,12 @@ TEST(ReplayFaults, GivenAFaultsListThenEveryKindIsParsedWithItsWindow) {
   EXPECT_EQ(f[8].from_s, 90.0);
   EXPECT_EQ(f[8].to_s, 90.25);
   EXPECT_EQ(f[8].value, -300.0);
+  EXPECT_EQ(f[9].kind, replay::FaultKind::kLateMessages);
+  EXPECT_EQ(f[9].from_s, 100.0);
+  EXPECT_EQ(f[9].to_s, 130.0);
+  EXPECT_EQ(f[9].min_ms, 50.0);
+  EXPECT_EQ(f[9].max_ms, 2500.0);
+  EXPECT_EQ(f[9].seed, 7u);
 }
 
 TEST(ReplayFaults, GivenABadFaultThenTheErrorNamesTheLineAndTheKey) {
@@ -230,6 +238,17 @@ TEST(ReplayFaults, GivenABadFaultThenTheErrorNamesTheLineAndTheKey) {
       {"  - imu_saturation: {die: gyro, axis: x, from: 2, to: 1, value: 3}\n", "window [2, 1)"},
       {"  - imu_saturation: {die: gyro, axis: x, from: 1, to: 2, value: 2e5}\n", "value 200000"},
       {"  - imu_saturation: {die: gyro, axis: x, at: 1, value: 3}\n", "unknown key 'at'"},
+      {"  - late_messages: {at: 1, min_ms: 5, max_ms: 9}\n", "m:4: late_messages: no 'duration'"},
+      {"  - late_messages: {at: 1, duration: 2, max_ms: 9}\n", "no 'min_ms'"},
+      {"  - late_messages: {at: 1, duration: 2, min_ms: 9}\n", "no 'max_ms'"},
+      {"  - late_messages: {at: 1, duration: 0, min_ms: 5, max_ms: 9}\n", "duration 0 s"},
+      {"  - late_messages: {at: 1, duration: 2, min_ms: 9, max_ms: 5}\n",
+       "max_ms 5 is below min_ms 9"},
+      {"  - late_messages: {at: 1, duration: 2, min_ms: -1, max_ms: 5}\n", "min_ms -1 (0..60000"},
+      {"  - late_messages: {at: 1, duration: 2, min_ms: 5, max_ms: 7e4}\n", "max_ms 70000"},
+      {"  - late_messages: {at: 1, duration: 2, min_ms: 5, max_ms: [50, 300]}\n",
+       "'max_ms' is not a number: '[50'"},
+      {"  - late_messages: {from: 1, to: 2, min_ms: 5, max_ms: 9}\n", "unknown key 'from'"},
       {"  - gnss_outage from 1 to 2\n", "m:4: expected '- kind: {key: value, ...}'"},
       {"  - gnss_outage: from 1\n", "m:4: gnss_outage: expected a flow map"},
       {"  gnss_outage: {from: 1, to: 2}\n", "m:4: a fault item starts with '- '"},
@@ -658,6 +677,106 @@ TEST(FirmwareFaults, GivenSaturatingImuInputThenClippedSamplesAreFlaggedBridgedA
       static_cast<unsigned long long>(reader.clipped),
       static_cast<unsigned long long>(reader.clipped_bridged), accel_worst, accel_nominal,
       gyro_worst, gyro_nominal);
+}
+
+// ----------------------------------------------------------- late messages --
+
+// GIVEN the drive WHEN, for 30 s from 100 s, each epoch's logs (its TIME log
+// with its RANGE log) reach the UART late by a delay drawn uniformly from
+// [50, 2500] ms (seed 5; at 1 Hz a delay above the interval lets the next
+// epoch overtake) THEN the rule holds: an epoch more than 2 s late
+// (max_gnss_lateness_s, arrival less its board time) is dropped, counted and
+// logged; every other one is used, out of order too (the estimator joins or
+// inserts its state in the window) and gets its solution from the window;
+// nothing else is lost; the clock model stays locked (edges whose TIME log
+// came too late are inferred); and the navigation stays within 0.2 m of the
+// fault-free run's at every epoch both have (a dropped epoch is one more
+// second of IMU propagation between fixes, a few cm).
+TEST(FirmwareFaults, GivenLateAndOutOfOrderEpochsThenThoseWithinTheLimitAreUsedAndTheRestCounted) {
+  const FaultRun r = run_to_end(fault_folder(
+      "late", "  - late_messages: {at: 100, duration: 30, min_ms: 50, max_ms: 2500, seed: 5}\n"));
+  const FaultRun& nominal = nominal_run();
+  ASSERT_FALSE(r.nav.empty());
+  const NavStageCounts& c = r.report.nav.counts;
+  const NavStageCounts& cn = nominal.report.nav.counts;
+  EXPECT_EQ(r.report.replay.late_epochs, 30u);
+  EXPECT_GE(r.report.replay.overtaken_epochs, 5u) << "epochs sent after a newer one";
+  EXPECT_EQ(cn.gnss_late_dropped, 0u);
+  EXPECT_EQ(cn.gnss_out_of_order, 0u);
+  EXPECT_LT(cn.gnss_lateness_ns_max, 200'000'000) << "nominal: latency and line time";
+  EXPECT_EQ(r.spp.size(), nominal.spp.size()) << "every epoch arrives and is solved";
+  // The delays the plan drew (the same generator and distribution).
+  std::mt19937_64 gen(5);
+  std::uniform_int_distribution<std::int64_t> draw(50'000'000, 2'500'000'000);
+  std::map<std::int64_t, double> delay_s;  // by epoch time (ms) in the window
+  for (const EpochSolution& e : nominal.spp) {
+    const double s = since_start_s(nominal, e.time);
+    if (s >= 100.0 && s < 130.0)
+      delay_s[e.time.ns() / 1'000'000] = static_cast<double>(draw(gen)) * 1e-9;
+  }
+  ASSERT_EQ(delay_s.size(), 30u);
+  // Dropped: those more than 2 s late; counted, nothing else lost.
+  EXPECT_GE(c.gnss_late_dropped, 1u);
+  EXPECT_EQ(c.gnss_fed + c.gnss_late_dropped, cn.gnss_fed);
+  EXPECT_EQ(c.gnss_refused, 0u);
+  EXPECT_EQ(r.report.nav.lc.gnss_too_old, 0u);
+  EXPECT_EQ(r.report.nav.lc.gnss_used + c.gnss_late_dropped, nominal.report.nav.lc.gnss_used)
+      << "every epoch fed is used";
+  EXPECT_GE(c.gnss_out_of_order, 3u) << "fed after a newer epoch";
+  EXPECT_LE(c.gnss_lateness_ns_max, 2'000'000'000);
+  EXPECT_GE(c.gnss_lateness_ns_max, 1'500'000'000);
+  EXPECT_EQ(c.epochs_unsolved, cn.epochs_unsolved) << "only those before the heading";
+  EXPECT_EQ(r.nav.size() + c.gnss_late_dropped, nominal.nav.size());
+  std::map<std::int64_t, const NavEpoch*> have;
+  std::size_t late = 0, out_of_order = 0;
+  double newest_s = -1.0;
+  for (const NavEpoch& e : r.nav) {
+    have[e.time.ns()] = &e;
+    late += e.late ? 1 : 0;
+    const double s = since_start_s(r, e.time);
+    if (s >= 100.0 && s < 135.0) {
+      EXPECT_EQ(e.time_quality, timing::ClockQuality::kLocked) << s;
+    }
+    out_of_order += s < newest_s ? 1 : 0;
+    newest_s = std::max(newest_s, s);
+  }
+  EXPECT_EQ(late, c.epochs_late);
+  EXPECT_GE(out_of_order, 3u) << "kept as they came";
+  std::size_t missing = 0;
+  double worst_m = 0.0;
+  for (const NavEpoch& e : nominal.nav) {
+    const auto it = have.find(e.time.ns());
+    const auto d = delay_s.find(e.time.ns() / 1'000'000);
+    if (it == have.end()) {
+      ++missing;
+      ASSERT_NE(d, delay_s.end()) << "lost outside the window: " << since_start_s(nominal, e.time);
+      EXPECT_GT(d->second, 1.8) << "lost within the limit";
+      continue;
+    }
+    if (d != delay_s.end()) {
+      EXPECT_LT(d->second, 2.0) << "more than 2 s late yet used";
+    }
+    worst_m =
+        std::max(worst_m, (it->second->antenna_position_ecef_m - e.antenna_position_ecef_m).norm());
+  }
+  EXPECT_EQ(missing, c.gnss_late_dropped);
+  EXPECT_LT(worst_m, 0.2);
+  EXPECT_EQ(r.report.nav.clock_quality, "locked");
+  EXPECT_GE(r.report.nav.clock.inferred_edges, 1u);
+  EXPECT_EQ(r.report.nav.clock.outlier_edges, nominal.report.nav.clock.outlier_edges);
+  EXPECT_EQ(r.report.nav.lc_status, "navigating");
+  const double rms = lc_rms_m(r, 100.0, 140.0), rms_nominal = lc_rms_m(nominal, 100.0, 140.0);
+  std::printf(
+      "late messages 50..2500 ms for 30 s: %llu epochs sent after a newer one; %llu dropped "
+      "(over 2 s late), %llu fed out of order, latest used %.2f s; %llu solutions from the "
+      "window; worst difference from the fault-free run %.3f m; LC horizontal RMS 100..140 s "
+      "%.3f m (nominal %.3f m); %llu PPS edges inferred\n",
+      static_cast<unsigned long long>(r.report.replay.overtaken_epochs),
+      static_cast<unsigned long long>(c.gnss_late_dropped),
+      static_cast<unsigned long long>(c.gnss_out_of_order),
+      static_cast<double>(c.gnss_lateness_ns_max) * 1e-9,
+      static_cast<unsigned long long>(c.epochs_late), worst_m, rms, rms_nominal,
+      static_cast<unsigned long long>(r.report.nav.clock.inferred_edges));
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "gici/drivers/tersus/oem4_decoder.hpp"
@@ -103,6 +104,72 @@ TEST(RinexReplay, GivenTheKamakuraRoverWhenEncodedAndDecodedThenEveryEpochComesB
   EXPECT_GT(compared, 360u * 20u);
   EXPECT_EQ(missing, stats.signals_left_out);
   EXPECT_LE(worst_doppler_rel, 6e-8);  // float: 2^-24
+}
+
+// Records each epoch's RANGE log and TIME log in the order the stream carries them.
+struct OrderCollector final : drivers::tersus::Oem4LogHandler {
+  void on_observations(const ObsEpoch& epoch, const drivers::tersus::Oem4Frame&) override {
+    ranges.push_back(epoch.time);
+    previous_is_time.push_back(!logs.empty() && logs.back().first &&
+                               logs.back().second == epoch.time);
+    logs.emplace_back(false, epoch.time);
+  }
+  void on_time(const drivers::tersus::Oem4Time& time, const drivers::tersus::Oem4Frame&) override {
+    ++times;
+    logs.emplace_back(true, time.time);
+  }
+  std::vector<GpsTime> ranges;
+  std::vector<bool> previous_is_time;  // by RANGE log: the TIME log of its second came just before
+  std::size_t times = 0;
+  std::vector<std::pair<bool, GpsTime>> logs;  // (TIME log, its time) in stream order
+};
+
+// GIVEN the Kamakura rover WHEN the epochs of 100..130 s are sent late by 0.5
+// to 2.5 s THEN the plan is in time order again (bursts and bytes), each late
+// epoch's TIME log goes out with it (1 s before it is still before it), the
+// stream decodes whole, every epoch once, and epochs overtaken by newer ones
+// are counted.
+TEST(RinexReplay, GivenLateEpochsThenThePlanSendsEachWholeEpochLateAndInTimeOrder) {
+  REQUIRE_KAMAKURA();
+  RinexReplayOptions options;
+  options.time_logs = true;
+  RinexReplayStats plain_stats;
+  auto plain =
+      plan_rinex_replay(kDir + "/SEPT265G.21O", {kDir + "/SEPT2650.21P"}, options, &plain_stats);
+  ASSERT_TRUE(plain.ok()) << plain.error().message();
+  const GpsTime first = plain_stats.first_epoch;
+  options.late.push_back({first + Duration::from_seconds(100.0),
+                          first + Duration::from_seconds(130.0), 500'000'000, 2'500'000'000, 3});
+  RinexReplayStats stats;
+  auto plan = plan_rinex_replay(kDir + "/SEPT265G.21O", {kDir + "/SEPT2650.21P"}, options, &stats);
+  ASSERT_TRUE(plan.ok()) << plan.error().message();
+  EXPECT_EQ(stats.late_epochs, 30u);
+  EXPECT_GE(stats.max_delay_ns, 1'500'000'000);
+  EXPECT_LE(stats.max_delay_ns, 2'500'000'000);
+  EXPECT_GE(stats.overtaken_epochs, 3u);
+  EXPECT_EQ(plain_stats.overtaken_epochs, 0u);
+  EXPECT_EQ(plan->bytes.size(), plain->bytes.size());
+  ASSERT_EQ(plan->bursts.size(), plain->bursts.size());
+  for (std::size_t i = 1; i < plan->bursts.size(); ++i) {
+    EXPECT_GE(plan->bursts[i].t_ns, plan->bursts[i - 1].t_ns) << i;
+    EXPECT_EQ(plan->bursts[i].offset, plan->bursts[i - 1].offset + plan->bursts[i - 1].size) << i;
+  }
+  OrderCollector got;
+  drivers::tersus::Oem4Decoder decoder(got);
+  drivers::tersus::Oem4Framer framer;
+  framer.feed(plan->bytes, decoder);
+  framer.finish(decoder);
+  EXPECT_EQ(framer.stats().dropped_bytes(), 0u);
+  ASSERT_EQ(got.ranges.size(), plain_stats.epochs);
+  ASSERT_EQ(got.times, plain_stats.time_logs);
+  std::size_t backwards = 0;
+  for (std::size_t i = 1; i < got.ranges.size(); ++i)
+    backwards += got.ranges[i] < got.ranges[i - 1] ? 1 : 0;
+  EXPECT_GE(backwards, 3u) << "newer epochs overtake late ones";
+  for (std::size_t i = 0; i < got.ranges.size(); ++i) {
+    EXPECT_TRUE(got.previous_is_time[i])
+        << "epoch " << (got.ranges[i] - first).to_seconds() << " s: its TIME log went apart";
+  }
 }
 
 TEST(RinexReplay, GivenAMissingObservationFileThenTheErrorNamesIt) {

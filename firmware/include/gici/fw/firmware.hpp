@@ -79,10 +79,13 @@ struct ReplaySummary {
   std::string imu_model;  // the BMI088 configuration chosen for it
   // Fault injection (replay.yaml faults).
   std::size_t faults = 0;
-  std::uint64_t outage_epochs = 0;   // epochs sent without observations
-  std::uint64_t biased_signals = 0;  // pseudoranges biased
-  std::uint64_t garbage_bytes = 0;   // random bytes inserted into the receiver stream
-  std::uint64_t dropped_bytes = 0;   // bytes removed from it (asked for)
+  std::uint64_t outage_epochs = 0;     // epochs sent without observations
+  std::uint64_t biased_signals = 0;    // pseudoranges biased
+  std::uint64_t late_epochs = 0;       // epochs sent late (late_messages)
+  std::uint64_t overtaken_epochs = 0;  // of them, sent after a newer epoch
+  std::int64_t max_delay_ns = 0;       // largest delay drawn
+  std::uint64_t garbage_bytes = 0;     // random bytes inserted into the receiver stream
+  std::uint64_t dropped_bytes = 0;     // bytes removed from it (asked for)
 };
 
 struct ImuReport {
@@ -150,7 +153,8 @@ struct NavReport {
   std::size_t pps_ring_capacity = 0;
   std::uint64_t pps_ring_pushed = 0;
   std::size_t pps_ring_high_water = 0;
-  double solve_budget_s = 0.0;  // the GNSS/INS solve's wall-time bound
+  double solve_budget_s = 0.0;       // the GNSS/INS solve's wall-time bound
+  double max_gnss_lateness_s = 0.0;  // later GNSS epochs are dropped (NavStageConfig)
 };
 
 // CPU time and heap allocations of one of the firmware's threads, taken as it

@@ -23,6 +23,19 @@
 // output goes on through an outage, flagged kDeadReckoning once it lasts
 // longer than LcConfig::gnss_timeout_s.
 //
+// Late epochs. An epoch's lateness is the board time its RANGE log arrived
+// less its own board time (nominally the receiver's latency and the line
+// time, 0.1-0.3 s). An epoch more than max_gnss_lateness_s late is dropped
+// before the estimator, counted (gnss_late_dropped) and logged with its
+// time and lateness. Within the limit it goes to the estimator even when a
+// newer epoch came first: the estimator places it in its window (joins the
+// state of its time or inserts one, loose_coupling.hpp) and its solution is
+// the window's estimate at that state, kept when it arrives (NavEpoch::late;
+// the history is then not in time order). The limit is held to what the
+// window surely spans without GNSS (its states max_imu_interval_s apart, the
+// newest up to max_gnss_delay_s behind the IMU, one state given up to make
+// room): (window_size - 2) * max_imu_interval_s + max_gnss_delay_s.
+//
 // Everything is sized at create(); the handlers allocate nothing of ours
 // (Ceres allocates inside a solve, as loose_coupling.hpp says).
 #pragma once
@@ -36,6 +49,7 @@
 
 #include "gici/core/imu.hpp"
 #include "gici/core/latest_value.hpp"
+#include "gici/core/logging.hpp"
 #include "gici/core/result.hpp"
 #include "gici/drivers/tersus/oem4_decoder.hpp"
 #include "gici/estimator/gnss/spp.hpp"
@@ -61,6 +75,8 @@ struct NavStageConfig {
   // estimator's velocity_sigma_floor_m_s) — as gici-pos --mode lc on an SPP
   // .pos file, whose velocity sigmas are blank.
   double spp_velocity_sigma_m_s = 0.0;
+  // Latest a GNSS epoch may arrive and still be used (s; see above).
+  double max_gnss_lateness_s = 2.0;
   std::size_t history = 100'000;  // epoch solutions kept
 };
 
@@ -75,17 +91,25 @@ struct NavEpoch {
   Eigen::Vector3d velocity_ecef_m_s = Eigen::Vector3d::Zero();  // IMU
   Eigen::Vector4d q_eb = Eigen::Vector4d(0, 0, 0, 1);           // x y z w, body -> ECEF
   bool gnss_used = true;  // false: the SPP failed at this epoch (the IMU propagation)
+  bool late = false;      // came after a newer epoch's solution: the window's estimate at its state
 };
 
 struct NavStageCounts {
   std::uint64_t pps_edges = 0;
   std::uint64_t time_messages = 0;
-  std::uint64_t gnss_epochs = 0;        // SPP solutions offered
-  std::uint64_t gnss_not_solved = 0;    // the SPP failed: nothing to give
-  std::uint64_t gnss_coasted = 0;       // of those, timed: the IMU propagation is kept
-  std::uint64_t gnss_without_time = 0;  // the clock model could not map it finely enough
-  std::uint64_t gnss_fed = 0;           // given to the estimator
-  std::uint64_t gnss_refused = 0;       // the estimator refused (an error status)
+  std::uint64_t gnss_epochs = 0;          // SPP solutions offered
+  std::uint64_t gnss_not_solved = 0;      // the SPP failed: nothing to give
+  std::uint64_t gnss_coasted = 0;         // of those, timed: the IMU propagation is kept
+  std::uint64_t gnss_without_time = 0;    // the clock model could not map it finely enough
+  std::uint64_t gnss_fed = 0;             // given to the estimator
+  std::uint64_t gnss_refused = 0;         // the estimator refused (an error status)
+  std::uint64_t gnss_late_dropped = 0;    // more than max_gnss_lateness_s late: not fed
+  std::uint64_t gnss_out_of_order = 0;    // fed after a newer epoch
+  std::int64_t gnss_lateness_ns_max = 0;  // largest lateness of an epoch fed
+  std::uint64_t epochs_late = 0;          // epoch solutions taken from the window (late)
+  // Fed or coasted epochs with no solution to keep: before the estimator has
+  // states (the heading), or behind its newest state with no state of theirs.
+  std::uint64_t epochs_unsolved = 0;
   std::uint64_t imu_samples = 0;
   std::uint64_t imu_refused = 0;  // the estimator refused (order, gap, non-finite)
   std::uint64_t snapshots_published = 0;
@@ -110,7 +134,8 @@ class NavStage {
   // time `arrival_ns`; `time_status` is the OEM4 header's.
   void on_receiver_time(std::int64_t arrival_ns, GpsTime gps, std::uint8_t time_status,
                         double receiver_clock_offset_s, bool offset_valid) noexcept;
-  void on_spp_solution(const gnss::SppSolution& solution) noexcept;
+  // `arrival_ns`: board time the epoch's RANGE log arrived (its lateness).
+  void on_spp_solution(const gnss::SppSolution& solution, std::int64_t arrival_ns) noexcept;
   void on_imu(const ImuSample& sample) noexcept;
   // Board time has reached now_ns (closes PPS pairing windows).
   void advance(std::int64_t now_ns) noexcept;
@@ -131,6 +156,7 @@ class NavStage {
   explicit NavStage(const NavStageConfig& config);
   void publish_clock() noexcept;
   void record_due(std::int64_t imu_t_ns) noexcept;
+  bool too_late(GpsTime time, std::int64_t board_ns, std::int64_t arrival_ns) noexcept;
 
   struct Pending {
     GpsTime time;
@@ -152,6 +178,8 @@ class NavStage {
   std::size_t pending_count_ = 0;
   std::int64_t last_imu_ns_ = 0;
   bool have_imu_ = false;
+  std::int64_t newest_fed_ns_ = 0;  // board time of the newest epoch fed (or coasted)
+  log::RateLimitedLog late_log_{1'000'000'000};
   std::vector<NavEpoch> history_;
   NavStageCounts counts_;
 };

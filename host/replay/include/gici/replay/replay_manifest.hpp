@@ -40,9 +40,13 @@
 //     - camera_drop: {from: 60, to: 90, probability: 0.5, seed: 7}  # frames lost
 //     - imu_fifo_overflow: {at: 80, pause_s: 2.5}  # the IMU reader is held
 //     - imu_saturation: {die: accel, axis: x, from: 90, to: 90.2, value: 300}
+//     - late_messages: {at: 100, duration: 30, min_ms: 50, max_ms: 1500, seed: 7}
+//       # each epoch's logs (its TIME log too) reach the UART late by a delay
+//       # drawn from [min_ms, max_ms]: beyond the epoch interval they overtake
 // Errors name "replay.yaml:line", the fault and the key (unknown kind, an
 // unknown or missing key, a value that is not a number, a window that ends
-// before it starts, a bad satellite, a pause outside 0..60 s).
+// before it starts, a bad satellite, a pause outside 0..60 s, a delay outside
+// 0..60000 ms or max_ms below min_ms).
 #pragma once
 
 #include <array>
@@ -69,6 +73,7 @@ enum class FaultKind : std::uint8_t {
   kImuFifoOverflow,
   kImuSaturation,
   kCameraDrop,
+  kLateMessages,
 };
 [[nodiscard]] std::string_view to_string(FaultKind kind) noexcept;
 
@@ -80,14 +85,17 @@ struct ReplayFault {
   SatId sat;                 // satellite_bias
   double metres = 0.0;       // satellite_bias
   std::size_t bytes = 0;     // uart_garbage / uart_drop
-  std::uint64_t seed = 1;    // uart_garbage, camera_drop
+  std::uint64_t seed = 1;    // uart_garbage, camera_drop, late_messages
   double probability = 1.0;  // camera_drop
   std::int64_t step_ns = 0;  // clock_step
   bool gyro = false;         // imu_stuck_axis / imu_saturation: the die (false: accel)
   int axis = 0;              // imu_stuck_axis / imu_saturation: 0 x, 1 y, 2 z
   double pause_s = 0.0;      // imu_fifo_overflow: how long the reader is held
   double value = 0.0;        // imu_saturation: the input, m/s^2 (accel) or deg/s (gyro)
-  std::size_t line = 0;      // manifest line, for messages
+  double duration_s = 0.0;   // late_messages: the window is [at, at + duration)
+  double min_ms = 0.0;       // late_messages: each epoch's delay, uniform in [min_ms, max_ms]
+  double max_ms = 0.0;
+  std::size_t line = 0;  // manifest line, for messages
 };
 
 // What a recording says of its installation (replay.yaml); unset = the

@@ -52,6 +52,19 @@ struct ReplayPseudorangeBias {
   GpsTime end;
 };
 
+// Late messages: each epoch in [begin, end) reaches the UART late by a delay
+// drawn uniformly from [min_delay_ns, max_delay_ns] (std::mt19937_64 seeded
+// with `seed`, one draw per epoch of the window, so a plan repeats exactly).
+// The whole epoch is late: its TIME log with its RANGE log and ephemerides.
+// Delays beyond the epoch interval make an epoch arrive after newer ones.
+struct ReplayLateEpochs {
+  GpsTime begin;
+  GpsTime end;
+  std::int64_t min_delay_ns = 0;
+  std::int64_t max_delay_ns = 0;
+  std::uint64_t seed = 1;
+};
+
 struct RinexReplayOptions {
   std::int64_t start_ns = 1'000'000'000;
   std::int64_t latency_ns = 20'000'000;
@@ -73,6 +86,7 @@ struct RinexReplayOptions {
   // nothing; its RANGE log has no observations.
   std::vector<ReplayOutage> outages;
   std::vector<ReplayPseudorangeBias> biases;
+  std::vector<ReplayLateEpochs> late;
 };
 
 struct RinexReplayStats {
@@ -84,9 +98,12 @@ struct RinexReplayStats {
   std::uint64_t ephemerides_not_encoded = 0;
   std::uint64_t ephemerides_after_end = 0;  // never due before the last epoch
   bool ionutc = false;
-  std::uint64_t time_logs = 0;       // TIME logs sent (RinexReplayOptions::time_logs)
-  std::uint64_t outage_epochs = 0;   // epochs sent without observations (outages)
-  std::uint64_t biased_signals = 0;  // pseudoranges biased (biases)
+  std::uint64_t time_logs = 0;         // TIME logs sent (RinexReplayOptions::time_logs)
+  std::uint64_t outage_epochs = 0;     // epochs sent without observations (outages)
+  std::uint64_t biased_signals = 0;    // pseudoranges biased (biases)
+  std::uint64_t late_epochs = 0;       // epochs sent late (late)
+  std::uint64_t overtaken_epochs = 0;  // epochs sent after a newer one
+  std::int64_t max_delay_ns = 0;       // largest delay drawn
   GpsTime first_epoch;
   GpsTime last_epoch;
 };

@@ -262,6 +262,10 @@ class LcEstimator {
   // The state at t, newest state <= t <= newest IMU sample; false before the
   // heading is set or outside that span.
   bool state_at(BoardTime t, LcOutput* out) const noexcept;
+  // The window's estimate at its state of time t (e.g. a late GNSS epoch
+  // placed in the window behind the newest state); false when no state of
+  // the window is at t.
+  bool window_state_at(BoardTime t, LcOutput* out) const noexcept;
   // At the newest IMU sample.
   bool latest(LcOutput* out) const noexcept;
   // The newest graph state for the export (LcSnapshot); false before the
