@@ -19,6 +19,7 @@
 #include "gici/core/constants.hpp"
 #include "gici/core/logging.hpp"
 #include "gici/drivers/tersus/oem4_message_ids.hpp"
+#include "gici/estimator/gnss/broadcast_orbit.hpp"
 #include "gici/estimator/gnss/ephemeris_store.hpp"
 #include "gici/fw/backends.hpp"
 #include "gici/replay/camera_replay.hpp"
@@ -26,6 +27,7 @@
 #include "gici/replay/receiver_replay.hpp"
 #include "gici/replay/replay_manifest.hpp"
 #include "gici/replay/rinex_replay.hpp"
+#include "gici/rinex/nav_reader.hpp"
 #include "gici/rinex/obs_reader.hpp"
 #include "gici/scenario/scenario.hpp"
 #include "gici/sim/sim_backend.hpp"
@@ -398,6 +400,35 @@ Status Firmware::open_sim_folder(const std::string& dir, sim::SimBackend& backen
                         set->manifest, f.line, replay::to_string(f.kind));
     }
   }
+  // position_jump: the satellites' positions from the folder's broadcast
+  // ephemerides (the estimator's orbit code), for the displaced antenna's ranges.
+  std::shared_ptr<gnss::EphemerisStore> orbits;
+  for (const replay::ReplayFault& f : faults_) {
+    if (f.kind != replay::FaultKind::kPositionJump)
+      continue;
+    options.jumps.push_back({fault_gps(f.from_s), f.enu_m});
+    if (orbits)
+      continue;
+    orbits = std::make_shared<gnss::EphemerisStore>(kEphemeridesPerSatellite);
+    for (const std::string& nav_path : set->nav) {
+      auto nav = rinex::read_nav_file(nav_path);
+      if (!nav.ok())
+        return nav.error().with_context("replay position_jump");
+      orbits->add_all(nav->data);
+    }
+    options.satellite_position = [orbits](SatId sat, GpsTime t) -> std::optional<Eigen::Vector3d> {
+      Result<gnss::SatState> state = make_error(Errc::kNotFound, "no ephemeris");
+      if (sat.system == GnssSystem::kGlonass) {
+        if (const GlonassEphemeris* eph = orbits->select_glonass(sat, t))
+          state = gnss::satellite_state(*eph, t);
+      } else if (const KeplerEphemeris* eph = orbits->select_kepler(sat, t)) {
+        state = gnss::satellite_state(*eph, t);
+      }
+      if (!state.ok())
+        return std::nullopt;
+      return state->position_m;
+    };
+  }
   replay::RinexReplayStats stats;
   auto plan = replay::plan_rinex_replay(set->obs, set->nav, options, &stats);
   if (!plan.ok())
@@ -421,6 +452,8 @@ Status Firmware::open_sim_folder(const std::string& dir, sim::SimBackend& backen
   report_.replay.late_epochs = stats.late_epochs;
   report_.replay.overtaken_epochs = stats.overtaken_epochs;
   report_.replay.max_delay_ns = stats.max_delay_ns;
+  report_.replay.jumped_signals = stats.jumped_signals;
+  report_.replay.jump_sats_unknown = stats.jump_sats_unknown;
   GICI_RETURN_IF_ERROR(replay::schedule_replay(*plan, uart));
   report_.replay.bytes = plan->bytes.size();
   report_.replay.bursts = plan->bursts.size();

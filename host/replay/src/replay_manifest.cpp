@@ -53,7 +53,7 @@ struct FaultSpec {
   FaultKind kind;
   std::string_view keys;  // the keys it takes, for messages
 };
-constexpr std::array<FaultSpec, 11> kFaultSpecs{{
+constexpr std::array<FaultSpec, 12> kFaultSpecs{{
     {"gnss_outage", FaultKind::kGnssOutage, "from, to"},
     {"satellite_bias", FaultKind::kSatelliteBias, "sat, metres, from, to"},
     {"uart_garbage", FaultKind::kUartGarbage, "at, bytes, seed"},
@@ -65,6 +65,7 @@ constexpr std::array<FaultSpec, 11> kFaultSpecs{{
     {"imu_saturation", FaultKind::kImuSaturation, "die, axis, from, to, value"},
     {"camera_drop", FaultKind::kCameraDrop, "from, to, probability, seed"},
     {"late_messages", FaultKind::kLateMessages, "at, duration, min_ms, max_ms, seed"},
+    {"position_jump", FaultKind::kPositionJump, "at, east, north, up"},
 }};
 
 // Longest hold of the IMU reader (imu_fifo_overflow) and largest saturating
@@ -74,6 +75,8 @@ constexpr double kMaxPauseS = 60.0;
 constexpr double kMaxSaturationInput = 1e5;
 // Longest delay of an epoch's logs (late_messages).
 constexpr double kMaxLateMs = 60'000.0;
+// Largest antenna displacement per axis (position_jump), m.
+constexpr double kMaxJumpM = 10'000.0;
 
 // Largest number of bytes one uart_garbage / uart_drop item may touch.
 constexpr double kMaxFaultBytes = 1 << 20;
@@ -195,7 +198,7 @@ Result<ReplayFault> parse_fault(std::string_view item, std::string_view where) {
     return make_error(Errc::kInvalidArgument,
                       "{}: unknown fault '{}' (gnss_outage, satellite_bias, uart_garbage, "
                       "uart_drop, pps_loss, clock_step, imu_stuck_axis, imu_fifo_overflow, "
-                      "imu_saturation, camera_drop, late_messages)",
+                      "imu_saturation, camera_drop, late_messages, position_jump)",
                       where, name.substr(0, 40));
   }
   const std::string at = fmt::format("{}: {}", where, spec->name);
@@ -207,6 +210,7 @@ Result<ReplayFault> parse_fault(std::string_view item, std::string_view where) {
   bool has_from = false, has_to = false, has_at = false, has_sat = false, has_metres = false,
        has_bytes = false, has_ns = false, has_die = false, has_axis = false, has_pause = false,
        has_value = false, has_duration = false, has_min_ms = false, has_max_ms = false;
+  std::array<bool, 3> has_enu{};
   while (!trim(body).empty()) {
     const std::size_t comma = body.find(',');
     const std::string_view pair = body.substr(0, comma);
@@ -306,6 +310,13 @@ Result<ReplayFault> parse_fault(std::string_view item, std::string_view where) {
         return make_error(Errc::kInvalidArgument, "{}: {} {} (0..{} ms)", at, key, *x, kMaxLateMs);
       (key == "min_ms" ? fault.min_ms : fault.max_ms) = *x;
       (key == "min_ms" ? has_min_ms : has_max_ms) = true;
+    } else if (key == "east" || key == "north" || key == "up") {
+      if (std::abs(*x) > kMaxJumpM)
+        return make_error(Errc::kInvalidArgument, "{}: {} {} m (at most {} m in magnitude)", at,
+                          key, *x, kMaxJumpM);
+      const std::size_t k = key == "east" ? 0 : key == "north" ? 1 : 2;
+      fault.enu_m[k] = *x;
+      has_enu[k] = true;
     }
   }
   const auto missing = [&](bool given, std::string_view key) -> Status {
@@ -352,6 +363,11 @@ Result<ReplayFault> parse_fault(std::string_view item, std::string_view where) {
       return make_error(Errc::kInvalidArgument, "{}: max_ms {} is below min_ms {}", at,
                         fault.max_ms, fault.min_ms);
     fault.to_s = fault.from_s + fault.duration_s;
+  }
+  if (fault.kind == FaultKind::kPositionJump) {
+    GICI_RETURN_IF_ERROR(missing(has_enu[0], "east"));
+    GICI_RETURN_IF_ERROR(missing(has_enu[1], "north"));
+    GICI_RETURN_IF_ERROR(missing(has_enu[2], "up"));
   }
   return fault;
 }

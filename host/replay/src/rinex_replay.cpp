@@ -8,6 +8,8 @@
 #include <span>
 #include <utility>
 
+#include "gici/core/constants.hpp"
+#include "gici/core/geodesy.hpp"
 #include "gici/drivers/tersus/oem4_bytes.hpp"
 #include "gici/drivers/tersus/oem4_encode.hpp"
 #include "gici/drivers/tersus/oem4_header.hpp"
@@ -60,6 +62,42 @@ void put_in_time_order(ReplayPlan& plan) {
     b.offset = offset;
   }
   plan.bytes = std::move(bytes);
+}
+
+// The antenna displaced by d_ecef_m from r_ecef_m (ReplayAntennaJump).
+void displace_antenna(ObsEpoch& epoch, const Eigen::Vector3d& r_ecef_m,
+                      const Eigen::Vector3d& d_ecef_m,
+                      const SatellitePositionFn& satellite_position, RinexReplayStats& st) {
+  for (SatObs& sat : epoch.view()) {
+    double travel_s = 0.075;  // about a GNSS signal's; the code's when there is one
+    for (const SignalObs& s : sat.view()) {
+      if (s.has(SignalObs::kHasCode) && s.pseudorange_m > 0.0) {
+        travel_s = s.pseudorange_m / kSpeedOfLight_m_s;
+        break;
+      }
+    }
+    const auto r_sat = satellite_position(sat.sat, epoch.time - Duration::from_seconds(travel_s));
+    if (!r_sat) {
+      ++st.jump_sats_unknown;
+      continue;
+    }
+    const double change_m = (*r_sat - (r_ecef_m + d_ecef_m)).norm() - (*r_sat - r_ecef_m).norm();
+    const std::optional<int> channel = sat.glonass_channel == SatObs::kNoChannel
+                                           ? std::nullopt
+                                           : std::optional<int>(sat.glonass_channel);
+    for (SignalObs& s : sat.view()) {
+      if (s.has(SignalObs::kHasCode))
+        s.pseudorange_m += change_m;
+      if (s.has(SignalObs::kHasPhase)) {
+        auto lambda = wavelength_m(sat.sat.system, s.code.band, channel);
+        if (lambda.ok())
+          s.carrier_cycles += change_m / *lambda;
+        else
+          s.flags &= static_cast<std::uint8_t>(~SignalObs::kHasPhase);  // no carrier to move
+      }
+      ++st.jumped_signals;
+    }
+  }
 }
 
 }  // namespace
@@ -138,6 +176,22 @@ Result<ReplayPlan> plan_rinex_replay(const std::string& obs_path,
   auto reader = rinex::ObsReader::open(obs_path);
   if (!reader.ok())
     return reader.error().with_context("replay observations");
+
+  // Antenna jumps: the displacement at the file's approximate position.
+  Eigen::Vector3d r_ecef_m = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d enu_to_ecef = Eigen::Matrix3d::Identity();
+  if (!options.jumps.empty()) {
+    const auto& approx = (*reader)->header().station.approx_position_ecef_m;
+    if (!approx)
+      return make_error(Errc::kInvalidArgument,
+                        "{}: no APPROX POSITION XYZ in the header: an antenna jump needs it",
+                        obs_path);
+    if (!options.satellite_position)
+      return make_error(Errc::kInvalidArgument,
+                        "{}: an antenna jump needs the satellites' positions", obs_path);
+    r_ecef_m = Eigen::Vector3d((*approx)[0], (*approx)[1], (*approx)[2]);
+    enu_to_ecef = rotation_ecef_to_enu(ecef_to_geodetic(r_ecef_m)).transpose();
+  }
 
   ReplayPlan plan;
   plan.source = obs_path;
@@ -250,6 +304,14 @@ Result<ReplayPlan> plan_rinex_replay(const std::string& obs_path,
         }
       }
     }
+
+    Eigen::Vector3d jump_enu_m = Eigen::Vector3d::Zero();
+    for (const ReplayAntennaJump& j : options.jumps) {
+      if (epoch->time >= j.begin)
+        jump_enu_m += Eigen::Vector3d(j.enu_m[0], j.enu_m[1], j.enu_m[2]);
+    }
+    if (!jump_enu_m.isZero(0.0))
+      displace_antenna(*epoch, r_ecef_m, enu_to_ecef * jump_enu_m, options.satellite_position, st);
 
     const std::size_t burst_offset = plan.bytes.size();
     const auto append = [&](std::span<const std::uint8_t> bytes) {

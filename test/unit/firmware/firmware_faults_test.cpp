@@ -20,6 +20,7 @@
 #include <optional>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "../../support/gici_test_emulator.hpp"
@@ -165,11 +166,12 @@ TEST(ReplayFaults, GivenAFaultsListThenEveryKindIsParsedWithItsWindow) {
       "  - imu_fifo_overflow: {at: 80, pause_s: 2.5}\n"
       "  - imu_saturation: {die: accel, axis: x, from: 90, to: 90.25, value: -300}\n"
       "  - late_messages: {at: 100, duration: 30, min_ms: 50, max_ms: 2500, seed: 7}\n"
+      "  - position_jump: {at: 120, east: 20, north: -1.5, up: 0}\n"
       "imu: c.csv\n";
   auto set = replay::parse_replay_manifest(text, "m", "/d");
   ASSERT_TRUE(set.ok()) << set.error().message();
   EXPECT_EQ(set->imu, "/d/c.csv") << "a key after the list ends it";
-  ASSERT_EQ(set->faults.size(), 10u);
+  ASSERT_EQ(set->faults.size(), 11u);
   const auto& f = set->faults;
   EXPECT_EQ(f[0].kind, replay::FaultKind::kGnssOutage);
   EXPECT_EQ(f[0].from_s, 60.0);
@@ -206,6 +208,11 @@ TEST(ReplayFaults, GivenAFaultsListThenEveryKindIsParsedWithItsWindow) {
   EXPECT_EQ(f[9].min_ms, 50.0);
   EXPECT_EQ(f[9].max_ms, 2500.0);
   EXPECT_EQ(f[9].seed, 7u);
+  EXPECT_EQ(f[10].kind, replay::FaultKind::kPositionJump);
+  EXPECT_EQ(f[10].from_s, 120.0);
+  EXPECT_EQ(f[10].enu_m[0], 20.0);
+  EXPECT_EQ(f[10].enu_m[1], -1.5);
+  EXPECT_EQ(f[10].enu_m[2], 0.0);
 }
 
 TEST(ReplayFaults, GivenABadFaultThenTheErrorNamesTheLineAndTheKey) {
@@ -249,6 +256,10 @@ TEST(ReplayFaults, GivenABadFaultThenTheErrorNamesTheLineAndTheKey) {
       {"  - late_messages: {at: 1, duration: 2, min_ms: 5, max_ms: [50, 300]}\n",
        "'max_ms' is not a number: '[50'"},
       {"  - late_messages: {from: 1, to: 2, min_ms: 5, max_ms: 9}\n", "unknown key 'from'"},
+      {"  - position_jump: {at: 1, east: 2, north: 3}\n", "m:4: position_jump: no 'up'"},
+      {"  - position_jump: {east: 2, north: 3, up: 0}\n", "no 'at'"},
+      {"  - position_jump: {at: 1, east: 2e4, north: 3, up: 0}\n", "east 20000 m (at most 10000"},
+      {"  - position_jump: {at: 1, east: 2, north: x, up: 0}\n", "'north' is not a number: 'x'"},
       {"  - gnss_outage from 1 to 2\n", "m:4: expected '- kind: {key: value, ...}'"},
       {"  - gnss_outage: from 1\n", "m:4: gnss_outage: expected a flow map"},
       {"  gnss_outage: {from: 1, to: 2}\n", "m:4: a fault item starts with '- '"},
@@ -777,6 +788,98 @@ TEST(FirmwareFaults, GivenLateAndOutOfOrderEpochsThenThoseWithinTheLimitAreUsedA
       static_cast<double>(c.gnss_lateness_ns_max) * 1e-9,
       static_cast<unsigned long long>(c.epochs_late), worst_m, rms, rms_nominal,
       static_cast<unsigned long long>(r.report.nav.clock.inferred_edges));
+}
+
+// ----------------------------------------------------------- position jump --
+
+// Horizontal and 3-D difference (m) of `p` from the truth at `t` moved by
+// `enu_m` (east, north, up); negative: no truth.
+std::pair<double, double> displaced_error_m(GpsTime t, const Eigen::Vector3d& p,
+                                            const Eigen::Vector3d& enu_m) {
+  const auto it = truth().find(t.ns() / 1'000'000);
+  if (it == truth().end())
+    return {-1.0, -1.0};
+  const Eigen::Matrix3d r = rotation_ecef_to_enu(ecef_to_geodetic(it->second));
+  const Eigen::Vector3d enu = r * (p - it->second) - enu_m;
+  return {std::hypot(enu.x(), enu.y()), enu.norm()};
+}
+
+// GIVEN the drive WHEN at 120 s the rover's observations become those of an
+// antenna 20 m further east (code and phase of every satellite moved by the
+// range change along its line of sight, satellites from the broadcast
+// ephemeris) THEN the SPP follows at once: against the displaced truth its
+// error is the nominal one, which checks the injected geometry. What the
+// GNSS/INS does (stated here as measured, a known gap): it neither rejects
+// the fixes nor resets to them. Its outlier test is off, so every fix is
+// used (none refused, none an outlier), but the window's prior holds the
+// old position: the estimate moves toward the new one by about 0.3 m/s at
+// first and is still metres off a minute later, while the status says
+// navigating. The navigation stage flags it: every fix beyond 5 of its own
+// sigmas from the GNSS/INS prediction is counted as inconsistent (none in
+// the fault-free run), in one run from the jump on.
+TEST(FirmwareFaults, GivenAnAntennaJumpThenTheSppFollowsAndTheGnssInsIsFlaggedWhileItCatchesUp) {
+  const FaultRun r =
+      run_to_end(fault_folder("jump", "  - position_jump: {at: 120, east: 20, north: 0, up: 0}\n"));
+  const FaultRun& nominal = nominal_run();
+  ASSERT_FALSE(r.nav.empty());
+  const Eigen::Vector3d jump(20.0, 0.0, 0.0);
+  EXPECT_GT(r.report.replay.jumped_signals, 100u * 10u);
+  EXPECT_EQ(r.report.replay.jump_sats_unknown, 0u);
+  // The SPP against the displaced truth from the jump on, the fault-free SPP against the truth.
+  std::vector<double> spp_h, nominal_h;
+  for (const EpochSolution& e : r.spp) {
+    const double s = since_start_s(r, e.time);
+    if (s >= 120.0 && e.status == gnss::SppStatus::kOk)
+      spp_h.push_back(displaced_error_m(e.time, e.position_ecef_m, jump).first);
+  }
+  for (const EpochSolution& e : nominal.spp) {
+    const double s = since_start_s(nominal, e.time);
+    if (s >= 120.0 && e.status == gnss::SppStatus::kOk)
+      nominal_h.push_back(horizontal_error_m(e.time, e.position_ecef_m));
+  }
+  ASSERT_GE(spp_h.size(), 90u);
+  EXPECT_LT(rms(spp_h), rms(nominal_h) + 0.1) << "the SPP is at the displaced antenna";
+  // Every fix used, as in the fault-free run.
+  const NavReport& n = r.report.nav;
+  EXPECT_EQ(n.lc.gnss_used, nominal.report.nav.lc.gnss_used);
+  EXPECT_EQ(n.lc.position_outliers, 0u);
+  EXPECT_EQ(n.counts.gnss_refused, 0u);
+  EXPECT_EQ(nominal.report.nav.counts.gnss_inconsistent, 0u);
+  EXPECT_LT(nominal.report.nav.counts.innovation_max_m, 5.0);
+  EXPECT_GE(n.counts.gnss_inconsistent, 30u);
+  EXPECT_EQ(n.counts.inconsistent_run_max, n.counts.gnss_inconsistent) << "one run, from the jump";
+  EXPECT_GT(n.counts.innovation_max_m, 19.0);
+  EXPECT_LT(n.counts.innovation_max_m, 21.0);
+  // The GNSS/INS error against the displaced truth: large at the jump, then
+  // shrinking, still metres a minute later.
+  double at_121 = -1.0, at_130 = -1.0, at_180 = -1.0;
+  for (const NavEpoch& e : r.nav) {
+    const double s = since_start_s(r, e.time);
+    const double h = displaced_error_m(e.time, e.antenna_position_ecef_m, jump).first;
+    if (std::abs(s - 121.0) < 0.5)
+      at_121 = h;
+    if (std::abs(s - 130.0) < 0.5)
+      at_130 = h;
+    if (std::abs(s - 180.0) < 0.5)
+      at_180 = h;
+    if (s >= 120.0) {
+      EXPECT_EQ(e.status, ins::LcStatus::kNavigating) << s;
+    }
+  }
+  ASSERT_GE(at_121, 0.0);
+  ASSERT_GE(at_180, 0.0);
+  EXPECT_GT(at_121, 15.0);
+  EXPECT_LT(at_180, at_130 - 5.0) << "it follows the fixes";
+  EXPECT_GT(at_180, 3.0) << "slowly: the window's prior holds the old position";
+  std::printf(
+      "antenna jump 20 m east at 120 s: %llu signals moved; SPP horizontal RMS against the "
+      "displaced truth %.3f m (fault-free %.3f m); every fix used (%llu), %llu in a row "
+      "inconsistent with the GNSS/INS prediction (largest %.1f m); GNSS/INS horizontal error "
+      "against the displaced truth %.1f m at 121 s, %.1f m at 130 s, %.1f m at 180 s\n",
+      static_cast<unsigned long long>(r.report.replay.jumped_signals), rms(spp_h), rms(nominal_h),
+      static_cast<unsigned long long>(n.lc.gnss_used),
+      static_cast<unsigned long long>(n.counts.inconsistent_run_max), n.counts.innovation_max_m,
+      at_121, at_130, at_180);
 }
 
 }  // namespace

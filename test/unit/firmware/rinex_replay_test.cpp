@@ -5,10 +5,12 @@
 #include <cmath>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "gici/core/geodesy.hpp"
 #include "gici/drivers/tersus/oem4_decoder.hpp"
 #include "gici/drivers/tersus/oem4_framer.hpp"
 #include "gici/drivers/tersus/oem4_logs.hpp"
@@ -170,6 +172,77 @@ TEST(RinexReplay, GivenLateEpochsThenThePlanSendsEachWholeEpochLateAndInTimeOrde
     EXPECT_TRUE(got.previous_is_time[i])
         << "epoch " << (got.ranges[i] - first).to_seconds() << " s: its TIME log went apart";
   }
+}
+
+// GIVEN the Kamakura rover and every satellite placed 20 000 km straight up
+// from the file's approximate position WHEN the antenna jumps 10 m up at
+// 60 s THEN from then on every pseudorange is 10 m shorter and every carrier
+// phase 10 m / wavelength smaller (the range change along the line of
+// sight), the epochs before are untouched, and a jump without the
+// satellites' positions is refused with the file named.
+TEST(RinexReplay, GivenAnAntennaJumpThenRangesChangeAlongTheLineOfSightFromItsTimeOn) {
+  REQUIRE_KAMAKURA();
+  const std::string obs = kDir + "/SEPT265G.21O";
+  auto reader = rinex::ObsReader::open(obs);
+  ASSERT_TRUE(reader.ok());
+  const auto approx = (*reader)->header().station.approx_position_ecef_m;
+  ASSERT_TRUE(approx.has_value());
+  const Eigen::Vector3d r((*approx)[0], (*approx)[1], (*approx)[2]);
+  const Eigen::Vector3d up = rotation_ecef_to_enu(ecef_to_geodetic(r)).row(2).transpose();
+  RinexReplayOptions options;
+  options.max_epochs = 120;
+  RinexReplayStats plain_stats;
+  ASSERT_TRUE(plan_rinex_replay(obs, {kDir + "/SEPT2650.21P"}, options, &plain_stats).ok());
+  options.jumps.push_back(
+      {plain_stats.first_epoch + Duration::from_seconds(60.0), {0.0, 0.0, 10.0}});
+  auto refused = plan_rinex_replay(obs, {kDir + "/SEPT2650.21P"}, options);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message().find("SEPT265G.21O: an antenna jump needs the satellites"),
+            std::string::npos)
+      << refused.error().message();
+  options.satellite_position = [&](SatId, GpsTime) -> std::optional<Eigen::Vector3d> {
+    return r + 2e7 * up;
+  };
+  RinexReplayStats stats;
+  auto plan = plan_rinex_replay(obs, {kDir + "/SEPT2650.21P"}, options, &stats);
+  ASSERT_TRUE(plan.ok()) << plan.error().message();
+  EXPECT_GT(stats.jumped_signals, 60u * 20u);
+  EXPECT_EQ(stats.jump_sats_unknown, 0u);
+  Collector got;
+  drivers::tersus::Oem4Decoder decoder(got);
+  drivers::tersus::Oem4Framer framer;
+  framer.feed(plan->bytes, decoder);
+  framer.finish(decoder);
+  ASSERT_EQ(got.epochs.size(), 120u);
+  ObsEpoch want;
+  std::size_t moved = 0, kept = 0;
+  for (std::size_t e = 0; e < got.epochs.size(); ++e) {
+    auto more = (*reader)->read_epoch(want);
+    ASSERT_TRUE(more.ok() && *more);
+    const bool after = e >= 60;
+    for (const SatObs& ws : want.view()) {
+      const SatObs* hs = got.epochs[e]->find(ws.sat);
+      if (hs == nullptr)
+        continue;
+      for (const SignalObs& w : ws.view()) {
+        const SignalObs* h = hs->find(w.code);
+        if (h == nullptr || !w.has(SignalObs::kHasCode))
+          continue;
+        EXPECT_NEAR(h->pseudorange_m - w.pseudorange_m, after ? -10.0 : 0.0, 1e-6);
+        if (w.has(SignalObs::kHasPhase) && h->has(SignalObs::kHasPhase)) {
+          const std::optional<int> channel = ws.glonass_channel == SatObs::kNoChannel
+                                                 ? std::nullopt
+                                                 : std::optional<int>(ws.glonass_channel);
+          auto lambda = wavelength_m(ws.sat.system, w.code.band, channel);
+          ASSERT_TRUE(lambda.ok());
+          EXPECT_NEAR((h->carrier_cycles - w.carrier_cycles) * *lambda, after ? -10.0 : 0.0, 1e-4);
+        }
+        (after ? moved : kept) += 1;
+      }
+    }
+  }
+  EXPECT_GT(moved, 60u * 20u);
+  EXPECT_GT(kept, 60u * 20u);
 }
 
 TEST(RinexReplay, GivenAMissingObservationFileThenTheErrorNamesIt) {

@@ -79,13 +79,15 @@ struct ReplaySummary {
   std::string imu_model;  // the BMI088 configuration chosen for it
   // Fault injection (replay.yaml faults).
   std::size_t faults = 0;
-  std::uint64_t outage_epochs = 0;     // epochs sent without observations
-  std::uint64_t biased_signals = 0;    // pseudoranges biased
-  std::uint64_t late_epochs = 0;       // epochs sent late (late_messages)
-  std::uint64_t overtaken_epochs = 0;  // of them, sent after a newer epoch
-  std::int64_t max_delay_ns = 0;       // largest delay drawn
-  std::uint64_t garbage_bytes = 0;     // random bytes inserted into the receiver stream
-  std::uint64_t dropped_bytes = 0;     // bytes removed from it (asked for)
+  std::uint64_t outage_epochs = 0;      // epochs sent without observations
+  std::uint64_t biased_signals = 0;     // pseudoranges biased
+  std::uint64_t late_epochs = 0;        // epochs sent late (late_messages)
+  std::uint64_t overtaken_epochs = 0;   // of them, sent after a newer epoch
+  std::int64_t max_delay_ns = 0;        // largest delay drawn
+  std::uint64_t jumped_signals = 0;     // signals of the displaced antenna (position_jump)
+  std::uint64_t jump_sats_unknown = 0;  // satellites without a position to displace them by
+  std::uint64_t garbage_bytes = 0;      // random bytes inserted into the receiver stream
+  std::uint64_t dropped_bytes = 0;      // bytes removed from it (asked for)
 };
 
 struct ImuReport {

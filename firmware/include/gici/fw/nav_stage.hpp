@@ -36,6 +36,14 @@
 // newest up to max_gnss_delay_s behind the IMU, one state given up to make
 // room): (window_size - 2) * max_imu_interval_s + max_gnss_delay_s.
 //
+// Consistency. Each fix is compared, before it is added, with the
+// estimator's prediction at its time (antenna position), whitened by the
+// fix's covariance: beyond innovation_gate_sigmas it is counted as
+// inconsistent (gnss_inconsistent, the longest run of them, logged) and
+// still used: the estimator itself takes every fix (its outlier rejection is
+// off, loose_coupling.hpp), so a lasting jump of the antenna is followed only
+// as fast as the window's prior lets go (docs/architecture.md, position_jump).
+//
 // Everything is sized at create(); the handlers allocate nothing of ours
 // (Ceres allocates inside a solve, as loose_coupling.hpp says).
 #pragma once
@@ -77,6 +85,8 @@ struct NavStageConfig {
   double spp_velocity_sigma_m_s = 0.0;
   // Latest a GNSS epoch may arrive and still be used (s; see above).
   double max_gnss_lateness_s = 2.0;
+  // A fix further than this (its own sigmas) from the prediction is counted inconsistent.
+  double innovation_gate_sigmas = 5.0;
   std::size_t history = 100'000;  // epoch solutions kept
 };
 
@@ -97,16 +107,20 @@ struct NavEpoch {
 struct NavStageCounts {
   std::uint64_t pps_edges = 0;
   std::uint64_t time_messages = 0;
-  std::uint64_t gnss_epochs = 0;          // SPP solutions offered
-  std::uint64_t gnss_not_solved = 0;      // the SPP failed: nothing to give
-  std::uint64_t gnss_coasted = 0;         // of those, timed: the IMU propagation is kept
-  std::uint64_t gnss_without_time = 0;    // the clock model could not map it finely enough
-  std::uint64_t gnss_fed = 0;             // given to the estimator
-  std::uint64_t gnss_refused = 0;         // the estimator refused (an error status)
-  std::uint64_t gnss_late_dropped = 0;    // more than max_gnss_lateness_s late: not fed
-  std::uint64_t gnss_out_of_order = 0;    // fed after a newer epoch
-  std::int64_t gnss_lateness_ns_max = 0;  // largest lateness of an epoch fed
-  std::uint64_t epochs_late = 0;          // epoch solutions taken from the window (late)
+  std::uint64_t gnss_epochs = 0;           // SPP solutions offered
+  std::uint64_t gnss_not_solved = 0;       // the SPP failed: nothing to give
+  std::uint64_t gnss_coasted = 0;          // of those, timed: the IMU propagation is kept
+  std::uint64_t gnss_without_time = 0;     // the clock model could not map it finely enough
+  std::uint64_t gnss_fed = 0;              // given to the estimator
+  std::uint64_t gnss_refused = 0;          // the estimator refused (an error status)
+  std::uint64_t gnss_late_dropped = 0;     // more than max_gnss_lateness_s late: not fed
+  std::uint64_t gnss_out_of_order = 0;     // fed after a newer epoch
+  std::int64_t gnss_lateness_ns_max = 0;   // largest lateness of an epoch fed
+  std::uint64_t epochs_late = 0;           // epoch solutions taken from the window (late)
+  std::uint64_t gnss_screened = 0;         // fixes compared with the prediction
+  std::uint64_t gnss_inconsistent = 0;     // of them, beyond innovation_gate_sigmas
+  std::uint64_t inconsistent_run_max = 0;  // most inconsistent fixes in a row
+  double innovation_max_m = 0.0;           // largest fix - prediction distance
   // Fed or coasted epochs with no solution to keep: before the estimator has
   // states (the heading), or behind its newest state with no state of theirs.
   std::uint64_t epochs_unsolved = 0;
@@ -157,6 +171,7 @@ class NavStage {
   void publish_clock() noexcept;
   void record_due(std::int64_t imu_t_ns) noexcept;
   bool too_late(GpsTime time, std::int64_t board_ns, std::int64_t arrival_ns) noexcept;
+  void screen_fix(const ins::GnssFix& fix) noexcept;
 
   struct Pending {
     GpsTime time;
@@ -180,6 +195,8 @@ class NavStage {
   bool have_imu_ = false;
   std::int64_t newest_fed_ns_ = 0;  // board time of the newest epoch fed (or coasted)
   log::RateLimitedLog late_log_{1'000'000'000};
+  std::uint64_t inconsistent_run_ = 0;
+  log::RateLimitedLog inconsistent_log_{10'000'000'000};
   std::vector<NavEpoch> history_;
   NavStageCounts counts_;
 };

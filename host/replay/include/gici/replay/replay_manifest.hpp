@@ -43,10 +43,12 @@
 //     - late_messages: {at: 100, duration: 30, min_ms: 50, max_ms: 1500, seed: 7}
 //       # each epoch's logs (its TIME log too) reach the UART late by a delay
 //       # drawn from [min_ms, max_ms]: beyond the epoch interval they overtake
+//     - position_jump: {at: 120, east: 20, north: 0, up: 0}  # the antenna moves
+//       # (its observations from then on: code and phase shifted by the range change)
 // Errors name "replay.yaml:line", the fault and the key (unknown kind, an
 // unknown or missing key, a value that is not a number, a window that ends
 // before it starts, a bad satellite, a pause outside 0..60 s, a delay outside
-// 0..60000 ms or max_ms below min_ms).
+// 0..60000 ms or max_ms below min_ms, a displacement over 10 km).
 #pragma once
 
 #include <array>
@@ -74,6 +76,7 @@ enum class FaultKind : std::uint8_t {
   kImuSaturation,
   kCameraDrop,
   kLateMessages,
+  kPositionJump,
 };
 [[nodiscard]] std::string_view to_string(FaultKind kind) noexcept;
 
@@ -95,7 +98,8 @@ struct ReplayFault {
   double duration_s = 0.0;   // late_messages: the window is [at, at + duration)
   double min_ms = 0.0;       // late_messages: each epoch's delay, uniform in [min_ms, max_ms]
   double max_ms = 0.0;
-  std::size_t line = 0;  // manifest line, for messages
+  std::array<double, 3> enu_m{};  // position_jump: the antenna's displacement, east north up (m)
+  std::size_t line = 0;           // manifest line, for messages
 };
 
 // What a recording says of its installation (replay.yaml); unset = the

@@ -25,8 +25,10 @@
 // ReplayPlan of receiver_replay.hpp): it allocates; replay itself does not.
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <span>
 #include <string>
@@ -65,6 +67,21 @@ struct ReplayLateEpochs {
   std::uint64_t seed = 1;
 };
 
+// The rover's antenna displaced (position_jump): from `begin` on the
+// observations are those of an antenna moved by `enu_m` (east, north, up,
+// at the observation file's APPROX POSITION XYZ r): each satellite's
+// pseudoranges and carrier phases change by |r_s - (r + d)| - |r_s - r| (in
+// cycles: over the signal's wavelength), d the displacement in ECEF and r_s
+// the satellite's position at the signal's transmit time, from
+// RinexReplayOptions::satellite_position. Doppler is left as it is (a step,
+// not a motion). Later jumps add to earlier ones.
+struct ReplayAntennaJump {
+  GpsTime begin;
+  std::array<double, 3> enu_m{};
+};
+// A satellite's position (ECEF, m) at a GPS time; nullopt: not known.
+using SatellitePositionFn = std::function<std::optional<Eigen::Vector3d>(SatId, GpsTime)>;
+
 struct RinexReplayOptions {
   std::int64_t start_ns = 1'000'000'000;
   std::int64_t latency_ns = 20'000'000;
@@ -87,6 +104,8 @@ struct RinexReplayOptions {
   std::vector<ReplayOutage> outages;
   std::vector<ReplayPseudorangeBias> biases;
   std::vector<ReplayLateEpochs> late;
+  std::vector<ReplayAntennaJump> jumps;
+  SatellitePositionFn satellite_position;  // required with jumps (the caller's orbit code)
 };
 
 struct RinexReplayStats {
@@ -98,19 +117,22 @@ struct RinexReplayStats {
   std::uint64_t ephemerides_not_encoded = 0;
   std::uint64_t ephemerides_after_end = 0;  // never due before the last epoch
   bool ionutc = false;
-  std::uint64_t time_logs = 0;         // TIME logs sent (RinexReplayOptions::time_logs)
-  std::uint64_t outage_epochs = 0;     // epochs sent without observations (outages)
-  std::uint64_t biased_signals = 0;    // pseudoranges biased (biases)
-  std::uint64_t late_epochs = 0;       // epochs sent late (late)
-  std::uint64_t overtaken_epochs = 0;  // epochs sent after a newer one
-  std::int64_t max_delay_ns = 0;       // largest delay drawn
+  std::uint64_t time_logs = 0;          // TIME logs sent (RinexReplayOptions::time_logs)
+  std::uint64_t outage_epochs = 0;      // epochs sent without observations (outages)
+  std::uint64_t biased_signals = 0;     // pseudoranges biased (biases)
+  std::uint64_t late_epochs = 0;        // epochs sent late (late)
+  std::uint64_t overtaken_epochs = 0;   // epochs sent after a newer one
+  std::int64_t max_delay_ns = 0;        // largest delay drawn
+  std::uint64_t jumped_signals = 0;     // signals of the displaced antenna (jumps)
+  std::uint64_t jump_sats_unknown = 0;  // satellites left as they were: no position for them
   GpsTime first_epoch;
   GpsTime last_epoch;
 };
 
 // `obs_path`: RINEX 2/3 or CRINEX, gzip or not; `nav_paths`: RINEX navigation
 // files. Errors name the file and the reason (unreadable file, a bad record,
-// epochs going backwards, a value the RANGE log cannot hold).
+// epochs going backwards, a value the RANGE log cannot hold; jumps without
+// satellite_position or without the file's APPROX POSITION XYZ).
 Result<ReplayPlan> plan_rinex_replay(const std::string& obs_path,
                                      const std::vector<std::string>& nav_paths,
                                      const RinexReplayOptions& options,
