@@ -27,6 +27,18 @@ Result<std::unique_ptr<NavStage>> NavStage::create(const NavStageConfig& config)
                       "navigation: max_time_sigma_ns must be positive and finite (got {})",
                       config.max_time_sigma_ns);
   }
+  const double window_s =
+      (config.lc.window_size - 2) * config.lc.max_imu_interval_s + config.lc.max_gnss_delay_s;
+  if (!(config.innovation_gate_sigmas > 0.0) || !std::isfinite(config.innovation_gate_sigmas))
+    return make_error(Errc::kInvalidArgument,
+                      "navigation: innovation_gate_sigmas must be positive and finite (got {})",
+                      config.innovation_gate_sigmas);
+  if (!(config.max_gnss_lateness_s > 0.0) || config.max_gnss_lateness_s > window_s) {
+    return make_error(Errc::kInvalidArgument,
+                      "navigation: max_gnss_lateness_s {} s (above 0, at most the {} s the "
+                      "estimator's window surely spans)",
+                      config.max_gnss_lateness_s, window_s);
+  }
   std::unique_ptr<NavStage> stage(new NavStage(config));
   auto lc = ins::LcEstimator::create(config.lc);
   if (!lc.ok())
@@ -67,12 +79,58 @@ void NavStage::advance(std::int64_t now_ns) noexcept {
   publish_clock();
 }
 
-void NavStage::on_spp_solution(const gnss::SppSolution& solution) noexcept {
+// The fix against the estimator's prediction at its time (before it is
+// added): whitened by the fix's own covariance. Counted, not acted on.
+void NavStage::screen_fix(const ins::GnssFix& fix) noexcept {
+  ins::LcOutput predicted;
+  if (!lc_->state_at(fix.t, &predicted))
+    return;  // not yet navigating, or behind the newest state
+  ++counts_.gnss_screened;
+  const Eigen::Vector3d v = fix.position_ecef_m - predicted.antenna_position_ecef_m;
+  const Eigen::Matrix3d cov = fix.position_cov_m2 + Eigen::Matrix3d::Identity() * 1e-6;
+  const double chi = std::sqrt(std::max(0.0, v.dot(cov.ldlt().solve(v))));
+  counts_.innovation_max_m = std::max(counts_.innovation_max_m, v.norm());
+  if (!(chi > config_.innovation_gate_sigmas)) {
+    inconsistent_run_ = 0;
+    return;
+  }
+  ++counts_.gnss_inconsistent;
+  ++inconsistent_run_;
+  counts_.inconsistent_run_max = std::max(counts_.inconsistent_run_max, inconsistent_run_);
+  GICI_LOG_RATE_LIMITED(inconsistent_log_, fix.t.ns(), log::Level::kWarn,
+                        "navigation: GNSS fix {:.1f} m ({:.1f} sigma) from the GNSS/INS "
+                        "prediction, {} epochs in a row; used",
+                        v.norm(), chi, inconsistent_run_);
+}
+
+// An epoch more than max_gnss_lateness_s late: counted and logged, not fed.
+bool NavStage::too_late(GpsTime time, std::int64_t board_ns, std::int64_t arrival_ns) noexcept {
+  const std::int64_t lateness_ns = arrival_ns - board_ns;
+  if (static_cast<double>(lateness_ns) <= config_.max_gnss_lateness_s * 1e9) {
+    counts_.gnss_lateness_ns_max = std::max(counts_.gnss_lateness_ns_max, lateness_ns);
+    if (board_ns < newest_fed_ns_)
+      ++counts_.gnss_out_of_order;
+    newest_fed_ns_ = std::max(newest_fed_ns_, board_ns);
+    return false;
+  }
+  ++counts_.gnss_late_dropped;
+  GICI_LOG_RATE_LIMITED(late_log_, arrival_ns, log::Level::kWarn,
+                        "navigation: GNSS epoch week {} {:.3f} s GPST arrived {:.3f} s late "
+                        "(limit {:.3f} s): dropped",
+                        time.week(), static_cast<double>(time.tow_ns()) * 1e-9,
+                        static_cast<double>(lateness_ns) * 1e-9, config_.max_gnss_lateness_s);
+  return true;
+}
+
+void NavStage::on_spp_solution(const gnss::SppSolution& solution,
+                               std::int64_t arrival_ns) noexcept {
   ++counts_.gnss_epochs;
   const timing::BoardConversion board = clock_.to_board(solution.time);
   if (!solution.ok()) {
     ++counts_.gnss_not_solved;
     if (fine(board.quality) && board.sigma_ns <= config_.max_time_sigma_ns) {
+      if (too_late(solution.time, board.board_ns, arrival_ns))
+        return;
       ++counts_.gnss_coasted;
       queue_pending(Pending{solution.time, board.board_ns, board.sigma_ns, board.quality, false});
       if (have_imu_)
@@ -84,6 +142,8 @@ void NavStage::on_spp_solution(const gnss::SppSolution& solution) noexcept {
     ++counts_.gnss_without_time;
     return;
   }
+  if (too_late(solution.time, board.board_ns, arrival_ns))
+    return;
   ins::GnssFix fix;
   fix.t = BoardTime::from_ns(board.board_ns);
   fix.position_ecef_m = solution.position_ecef_m;
@@ -94,6 +154,7 @@ void NavStage::on_spp_solution(const gnss::SppSolution& solution) noexcept {
     fix.velocity_cov_m2_s2 = Eigen::Matrix3d::Identity() *
                              (config_.spp_velocity_sigma_m_s * config_.spp_velocity_sigma_m_s);
   }
+  screen_fix(fix);
   const auto t0 = std::chrono::steady_clock::now();
   const Status added = lc_->add_gnss(fix);
   const std::int64_t ns =
@@ -149,7 +210,13 @@ void NavStage::record_due(std::int64_t imu_t_ns) noexcept {
     if (p.board_ns > imu_t_ns)
       return;
     ins::LcOutput out;
-    if (lc_->state_at(BoardTime::from_ns(p.board_ns), &out)) {
+    // Behind the newest state (it came after a newer epoch): the window's
+    // estimate at its state.
+    const bool late = !lc_->state_at(BoardTime::from_ns(p.board_ns), &out);
+    if (late && !lc_->window_state_at(BoardTime::from_ns(p.board_ns), &out)) {
+      ++counts_.epochs_unsolved;
+    } else {
+      counts_.epochs_late += late ? 1 : 0;
       ++counts_.epochs_solved;
       const auto status = static_cast<std::size_t>(out.status);
       if (status < counts_.by_status.size())
@@ -162,6 +229,7 @@ void NavStage::record_due(std::int64_t imu_t_ns) noexcept {
         e.time_quality = p.quality;
         e.status = out.status;
         e.gnss_used = p.gnss_used;
+        e.late = late;
         e.antenna_position_ecef_m = out.antenna_position_ecef_m;
         e.velocity_ecef_m_s = out.state.v_m_s;
         const Eigen::Quaterniond q(out.state.r_eb);
@@ -179,7 +247,7 @@ void NavStage::record_due(std::int64_t imu_t_ns) noexcept {
 void NavLogRouter::on_observations(const ObsEpoch& epoch, const drivers::tersus::Oem4Frame& frame) {
   spp_.on_observations(epoch, frame);
   if (nav_ != nullptr)
-    nav_->on_spp_solution(spp_.last_solution());
+    nav_->on_spp_solution(spp_.last_solution(), stream_.current_chunk_t_ns());
   if (status_ != nullptr)
     status_->on_epoch(spp_.last_solution(), nav_);
 }
