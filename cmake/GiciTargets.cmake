@@ -54,8 +54,10 @@ function(gici_test name)
   target_compile_options(${name} PRIVATE
     -include ${PROJECT_SOURCE_DIR}/test/support/gici_test_paths.hpp)
   gici_target_flags(${name})
+  # TIMEOUT: the slowest test takes about 130 s (a whole replay under TSan or
+  # qemu-user); a test that hangs fails after 10 minutes instead of CTest's 25.
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-                       PROPERTIES LABELS "${ARG_LABELS}")
+                       PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT 600)
 endfunction()
 
 # gici_globbed_library(<name> <dir> PUBLIC_DEPS ... PRIVATE_DEPS ...): a library made of
