@@ -73,9 +73,10 @@ std::string speed_text(const ReplayConfig& replay) {
 // frames arriving between the driver's FIFO_STATUS read and its burst, a
 // watermark crossed unseen): the result would depend on thread timing. So
 // the receiver's reads are held to the board time of the IMU thread's last
-// FIFO read (plus `slack_ns`, 0 in the firmware): while the IMU runs, only the
-// IMU thread moves the clock, and a replay repeats exactly. The receiver
-// still gets every byte at its arrival time. Real-time replays do not need it.
+// FIFO read: while the IMU runs, only the IMU thread moves the clock (the
+// other inputs' waits end at that time, see ImuPacer), and a replay repeats
+// exactly. The receiver still gets every byte at its arrival time. Real-time
+// replays do not need it.
 }  // namespace
 
 // Holds a device wait to the board time of the IMU thread's last FIFO read
@@ -85,17 +86,16 @@ std::string speed_text(const ReplayConfig& replay) {
 class ImuPacer {
  public:
   ImuPacer(const hal::Clock& clock, const std::atomic<std::int64_t>& progress,
-           const std::atomic<bool>& imu_done, WakeSignal& progress_signal, std::int64_t slack_ns)
+           const std::atomic<bool>& imu_done, WakeSignal& progress_signal)
       : clock_(clock),
         progress_(progress),
         imu_done_(imu_done),
-        progress_signal_(progress_signal),
-        slack_ns_(slack_ns) {}
+        progress_signal_(progress_signal) {}
 
   // `reached`: how far the caller's waits have run to their deadline (the
   // caller sets it after a wait that timed out). A wait may go up to the
-  // IMU's time itself (a zero timeout when the clock is there); once it has
-  // reached it, the next one waits for the IMU to move on.
+  // IMU's time itself (a zero timeout: the clock is there already, see
+  // below); once it has reached it, the next one waits for the IMU to move on.
   std::optional<std::int64_t> bounded_timeout(std::int64_t timeout_ns,
                                               const std::atomic<bool>& cancelled,
                                               std::int64_t reached) const {
@@ -105,8 +105,16 @@ class ImuPacer {
         progress_signal_.cancel_wait();
         return std::nullopt;
       }
+      // The IMU's progress first, then the clock. The IMU thread publishes
+      // the clock's time after each step, so a clock read after the progress
+      // is at or past it, and the wait never runs the clock beyond it. Read
+      // the other way round, an IMU step that ends between the two reads
+      // gives a wait from the old time up to the new progress, started at
+      // the new time: the clock ran past the IMU, and an input that had not
+      // caught up yet never could (a lockstep replay of an hour hung so, in 2
+      // of 3 runs).
+      const std::int64_t limit = progress_.load(std::memory_order_acquire);
       const std::int64_t now = clock_.now();
-      const std::int64_t limit = progress_.load(std::memory_order_acquire) + slack_ns_;
       if (limit > reached && now <= limit) {
         progress_signal_.cancel_wait();
         return std::min(timeout_ns, limit - now);
@@ -121,7 +129,6 @@ class ImuPacer {
   const std::atomic<std::int64_t>& progress_;
   const std::atomic<bool>& imu_done_;
   WakeSignal& progress_signal_;
-  const std::int64_t slack_ns_;
 };
 
 namespace {
@@ -573,11 +580,9 @@ Status Firmware::open_imu(sim::SimBackend& backend, std::int64_t offset_ns) {
   report_.replay.imu_records = rec.records.size();
   report_.replay.imu_rate_hz = rec.rate_hz;
   report_.replay.imu_model = describe_model(imu_config);
-  imu_slack_ns_ = 0;  // the paced receiver never runs the clock ahead of the IMU (PacedUart)
   if (lossless) {
     lockstep_ = true;
-    pacer_ = std::make_unique<ImuPacer>(*sim_clock_, imu_progress_ns_, imu_done_, imu_progress_,
-                                        imu_slack_ns_);
+    pacer_ = std::make_unique<ImuPacer>(*sim_clock_, imu_progress_ns_, imu_done_, imu_progress_);
   }
   return Status::success();
 }

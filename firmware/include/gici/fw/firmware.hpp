@@ -324,7 +324,6 @@ class Firmware {
   std::unique_ptr<hal::CanBus> can_bus_;
   ThreadSetup pps_thread_;
   ThreadSetup export_thread_;
-  std::int64_t imu_slack_ns_ = 0;  // max-speed replay with an IMU (firmware.cpp)
   ThreadSetup receiver_thread_;
   ThreadSetup estimator_thread_;
   ThreadSetup imu_thread_;
