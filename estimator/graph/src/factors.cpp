@@ -195,6 +195,20 @@ void MarginalPriorFactor::set_rows(int rows) noexcept {
   set_num_residuals(rows);
 }
 
+Status MarginalPriorFactor::shift_linearisation_point(int k,
+                                                      std::span<const double> delta) noexcept {
+  if (k < 0 || k >= num_blocks_)
+    return make_error(Errc::kOutOfRange, "graph: marginal prior: block {} of {}", k, num_blocks_);
+  Block& b = blocks_[static_cast<std::size_t>(k)];
+  if (b.kind != BlockKind::kVector || static_cast<int>(delta.size()) != b.ambient)
+    return make_error(
+        Errc::kInvalidArgument, "graph: marginal prior: shift of {} values on a block of {} ({})",
+        delta.size(), b.ambient, b.kind == BlockKind::kVector ? "vector" : "quaternion");
+  for (int i = 0; i < b.ambient; ++i)
+    b.x0[i] += delta[static_cast<std::size_t>(i)];
+  return Status::success();
+}
+
 bool MarginalPriorFactor::Evaluate(double const* const* parameters, double* residuals,
                                    double** jacobians) const {
   for (int k = 0; k < num_blocks_; ++k) {

@@ -616,6 +616,46 @@ Status Graph::remove_residual(ResidualId id) {
   return Status::success();
 }
 
+Status Graph::translate_blocks(std::span<const BlockId> ids, const Eigen::Vector3d& delta) {
+  for (const BlockId id : ids) {
+    const Block* b = block(id);
+    if (b == nullptr) {
+      return make_error(Errc::kNotFound, "graph: translate_blocks: block {} is not alive",
+                        id.index);
+    }
+    if (b->kind != BlockKind::kVector || b->ambient != 3) {
+      return make_error(Errc::kInvalidArgument,
+                        "graph: translate_blocks: block {} is not a 3-value vector block",
+                        id.index);
+    }
+  }
+  if (!delta.allFinite()) {
+    return make_error(Errc::kInvalidArgument, "graph: translate_blocks: delta is not finite");
+  }
+  const double d[3] = {delta.x(), delta.y(), delta.z()};
+  for (const BlockId id : ids) {
+    double* v = block(id)->values;
+    for (int i = 0; i < 3; ++i) {
+      v[i] += d[i];
+    }
+  }
+  for (const Residual& r : residuals_) {
+    if (!r.used || r.releaser != priors_.get()) {
+      continue;
+    }
+    auto* prior = static_cast<MarginalPriorFactor*>(r.factor);
+    for (int k = 0; k < r.num_blocks; ++k) {
+      for (const BlockId id : ids) {
+        if (r.blocks[k] == id.index) {
+          // Checked above: a 3-value vector block, so the shift cannot fail.
+          (void)prior->shift_linearisation_point(k, std::span<const double>(d, 3));
+        }
+      }
+    }
+  }
+  return Status::success();
+}
+
 int Graph::num_priors() const noexcept {
   return config_.max_priors - static_cast<int>(free_prior_slots_.size());
 }

@@ -11,6 +11,7 @@
 #include <ceres/loss_function.h>
 
 #include "gici/core/geodesy.hpp"
+#include "gici/core/logging.hpp"
 #include "gici/estimator/graph/factors.hpp"
 #include "gici/estimator/ins/earth.hpp"
 #include "gici/estimator/ins/gnss_factors.hpp"
@@ -152,6 +153,7 @@ struct LcEstimator::Impl {
     recent.resize(kRecent);
     slots.resize(static_cast<std::size_t>(c.window_size) + 1);
     intervals.reserve(static_cast<std::size_t>(c.window_size) + 1);
+    position_blocks.reserve(static_cast<std::size_t>(c.window_size) + 1);
     for (int i = 0; i <= c.window_size; ++i)
       intervals.emplace_back(c.preintegration);
   }
@@ -164,6 +166,7 @@ struct LcEstimator::Impl {
     graph::ResidualId clock_in;  // tight coupling: the clock factor into the state
     bool has_gnss = false;
     Eigen::Vector3d gyro = Eigen::Vector3d::Zero();
+    GnssPositionFactor* position = nullptr;  // the GNSS position factor on the state, if any
   };
   std::vector<Slot> slots;
   std::vector<Preintegration> intervals;
@@ -766,7 +769,7 @@ struct LcEstimator::Impl {
     auto r_kb = graph->add_residual(f_kb, nullptr, ids_kb, &imu_pool);
     if (!r_ak || !r_kb)
       return make_error(Errc::kOverflow, "LC: residual blocks exhausted");
-    slot(*k) = Slot{*r_ak, clock_ak, false, gyro};
+    slot(*k) = Slot{*r_ak, clock_ak, false, gyro, nullptr};
     copy_steps(head, intervals[static_cast<std::size_t>(k->index)]);
     slot(b).imu_in = *r_kb;
     if (config.tight_coupling)
@@ -855,6 +858,7 @@ struct LcEstimator::Impl {
       if (!s.ok())
         return s;
     }
+    slot(newest) = Slot{graph::ResidualId{}, graph::ResidualId{}, false, gyro, nullptr};
     s = add_gnss_factors(fix, gyro);
     if (!s.ok())
       return s;
@@ -863,7 +867,6 @@ struct LcEstimator::Impl {
     pending.reset(b0);
     for (const Preintegration::Step& st : tail.steps())
       (void)pending.add(st.dt, st.accel, st.gyro);
-    slot(newest) = Slot{graph::ResidualId{}, graph::ResidualId{}, false, gyro};
     intervals[static_cast<std::size_t>(newest.index)].reset(b0);
     gnss_states = 0;
     mark_gnss_state(fix.t, newest);
@@ -892,7 +895,10 @@ struct LcEstimator::Impl {
   Status add_gnss_factors(const GnssFix& fix, const Eigen::Vector3d& gyro) {
     return add_gnss_factors_at(newest, fix, gyro);
   }
-  Status add_gnss_factors_at(graph::StateId at, const GnssFix& fix, const Eigen::Vector3d& gyro) {
+  // The fix's position and (when enabled and present) velocity factor at
+  // state `at`; with_position / with_velocity false leave one out.
+  Status add_gnss_factors_at(graph::StateId at, const GnssFix& fix, const Eigen::Vector3d& gyro,
+                             bool with_position = true, bool with_velocity = true) {
     const Blocks b = blocks_of(at);
     last_position = {};
     last_velocity = {};
@@ -900,6 +906,35 @@ struct LcEstimator::Impl {
     last_velocity_factor = nullptr;
     if (config.tight_coupling && fix.raw.count > 0)
       return add_raw_factors(at, fix.raw, gyro);
+    if (with_position) {
+      Status s = add_position_factor(at, fix);
+      if (!s.ok())
+        return s;
+    }
+    if (!with_velocity || !config.use_velocity || !fix.has_velocity ||
+        fix.velocity_for_heading_only)
+      return Status::success();
+    GnssVelocityFactor* vf = velocity_pool.acquire();
+    if (vf == nullptr)
+      return make_error(Errc::kOverflow, "LC: velocity factors exhausted");
+    Status s = vf->set(fix.velocity_ecef_m_s,
+                       floored(fix.velocity_cov_m2_s2, config.velocity_sigma_floor_m_s),
+                       config.lever_arm_body_m, gyro);
+    if (!s.ok()) {
+      velocity_pool.release(vf);
+      return s;
+    }
+    const graph::BlockId vids[2] = {b.q, b.sb};
+    auto rv = graph->add_residual(vf, nullptr, vids, &velocity_pool);
+    if (!rv)
+      return rv.error();
+    last_velocity = *rv;
+    last_velocity_factor = vf;
+    return Status::success();
+  }
+
+  Status add_position_factor(graph::StateId at, const GnssFix& fix) {
+    const Blocks b = blocks_of(at);
     GnssPositionFactor* pf = position_pool.acquire();
     if (pf == nullptr)
       return make_error(Errc::kOverflow, "LC: position factors exhausted");
@@ -916,24 +951,7 @@ struct LcEstimator::Impl {
       return rp.error();
     last_position = *rp;
     last_position_factor = pf;
-    if (config.use_velocity && fix.has_velocity && !fix.velocity_for_heading_only) {
-      GnssVelocityFactor* vf = velocity_pool.acquire();
-      if (vf == nullptr)
-        return make_error(Errc::kOverflow, "LC: velocity factors exhausted");
-      s = vf->set(fix.velocity_ecef_m_s,
-                  floored(fix.velocity_cov_m2_s2, config.velocity_sigma_floor_m_s),
-                  config.lever_arm_body_m, gyro);
-      if (!s.ok()) {
-        velocity_pool.release(vf);
-        return s;
-      }
-      const graph::BlockId vids[2] = {b.q, b.sb};
-      auto rv = graph->add_residual(vf, nullptr, vids, &velocity_pool);
-      if (!rv)
-        return rv.error();
-      last_velocity = *rv;
-      last_velocity_factor = vf;
-    }
+    slot(at).position = pf;
     return Status::success();
   }
 
@@ -983,9 +1001,9 @@ struct LcEstimator::Impl {
     if (!r)
       return r.error();
     newest = *state;
-    slot(newest) =
-        Slot{*r, clock_in, false,
-             interval.steps().empty() ? Eigen::Vector3d::Zero() : interval.steps().back().gyro};
+    slot(newest) = Slot{
+        *r, clock_in, false,
+        interval.steps().empty() ? Eigen::Vector3d::Zero() : interval.steps().back().gyro, nullptr};
     copy_steps(interval, intervals[static_cast<std::size_t>(newest.index)]);
     return Status::success();
   }
@@ -1024,12 +1042,22 @@ struct LcEstimator::Impl {
       return s;
     NavState sn;
     ImuBias bn;
-    read_state(newest, &sn, &bn);
-    s = add_gnss_factors(fix, gyro);
-    if (!s.ok())
-      return s;
-    (void)add_motion_constraints(fix.t);
-    mark_gnss_state(fix.t, newest);
+    read_state(newest, &sn, &bn);  // the INS prediction at the fix
+    if (gate_fix(fix, sn, bn, gyro) == Verdict::kHold) {
+      const bool velocity = velocity_within_gate(fix, sn, bn, gyro);
+      if (!velocity && fix.has_velocity)
+        ++counters.jump_velocity_held;
+      s = add_gnss_factors_at(newest, fix, gyro, false, velocity);
+      if (!s.ok())
+        return s;
+      (void)add_motion_constraints(fix.t);
+    } else {
+      s = add_gnss_factors(fix, gyro);
+      if (!s.ok())
+        return s;
+      (void)add_motion_constraints(fix.t);
+      mark_gnss_state(fix.t, newest);
+    }
     solve();
     screen_outliers();
     read_state(newest, &sn, &bn);
@@ -1078,6 +1106,7 @@ struct LcEstimator::Impl {
       if (config.position_outlier_chi > 0.0 && norm > config.position_outlier_chi) {
         (void)graph->remove_residual(last_position);
         last_position = {};
+        slot(newest).position = nullptr;
         ++counters.position_outliers;
         removed = true;
       }
@@ -1096,6 +1125,128 @@ struct LcEstimator::Impl {
     }
     if (removed)
       solve();
+  }
+
+  // --- Innovation gate and re-anchoring ---------------------------------------------
+  enum class Verdict : std::uint8_t { kUse, kHold };
+  struct HeldFix {
+    Eigen::Vector3d innovation_m = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d cov_m2 = Eigen::Matrix3d::Identity();
+  };
+  std::array<HeldFix, kMaxJumpRun> held{};  // ring: the newest jump_reset_epochs held fixes
+  std::size_t held_next = 0;
+  std::uint64_t held_run = 0;                   // held fixes in a row
+  std::uint64_t beyond_run = 0;                 // fixes beyond the gate in a row
+  BoardTime held_since;                         // the first fix of the held run
+  std::vector<graph::BlockId> position_blocks;  // re-anchoring scratch (reserved)
+  log::RateLimitedLog gate_log{10'000'000'000};
+
+  static double whitened_norm(const Eigen::Vector3d& v, const Eigen::Matrix3d& cov) noexcept {
+    return std::sqrt(std::max(0.0, v.dot(cov.ldlt().solve(v))));
+  }
+
+  // The fix's position against the INS prediction `predicted` at its time
+  // (counted); with jump_handling, kHold when it is to be held out. A run of
+  // held fixes ends here, rejected or re-anchored.
+  Verdict gate_fix(const GnssFix& fix, const NavState& predicted, const ImuBias& bias,
+                   const Eigen::Vector3d& gyro) {
+    if (!fix.has_position || (config.tight_coupling && fix.raw.count > 0))
+      return Verdict::kUse;
+    Eigen::Vector3d ra, va;
+    antenna_motion(predicted, bias, gyro, config.lever_arm_body_m, &ra, &va);
+    const Eigen::Matrix3d cov = floored(fix.position_cov_m2, config.position_sigma_floor_m);
+    const Eigen::Vector3d v = fix.position_ecef_m - ra;
+    const double chi = whitened_norm(v, cov);
+    ++counters.fixes_gated;
+    counters.innovation_max_m = std::max(counters.innovation_max_m, v.norm());
+    if (!(chi > config.jump_gate_sigmas)) {
+      beyond_run = 0;
+      if (held_run > 0) {
+        counters.jump_rejected += held_run;
+        GICI_LOG_RATE_LIMITED(gate_log, fix.t.ns(), log::Level::kWarn,
+                              "LC: {} GNSS fixes from {:.3f} s beyond {:.1f} sigma of the INS "
+                              "rejected as outliers (the fix at {:.3f} s agrees again)",
+                              held_run, held_since.since_epoch().to_seconds(),
+                              config.jump_gate_sigmas, fix.t.since_epoch().to_seconds());
+        held_run = 0;
+      }
+      return Verdict::kUse;
+    }
+    ++counters.fixes_beyond_gate;
+    ++beyond_run;
+    counters.beyond_gate_run_max = std::max(counters.beyond_gate_run_max, beyond_run);
+    if (!config.jump_handling)
+      return Verdict::kUse;
+    ++counters.jump_held;
+    if (held_run == 0)
+      held_since = fix.t;
+    ++held_run;
+    const auto n = static_cast<std::size_t>(config.jump_reset_epochs);
+    held[held_next] = HeldFix{v, cov};
+    held_next = (held_next + 1) % n;
+    Eigen::Vector3d delta;
+    if (held_run < n || !held_agree(&delta))
+      return Verdict::kHold;
+    reanchor(delta, fix.t);
+    return Verdict::kUse;  // the fix completing the run, now consistent
+  }
+
+  // The newest jump_reset_epochs held fixes agree: each innovation within
+  // the gate (its own covariance) of their mean, which is *mean.
+  bool held_agree(Eigen::Vector3d* mean) const noexcept {
+    const auto n = static_cast<std::size_t>(config.jump_reset_epochs);
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    for (std::size_t i = 0; i < n; ++i)
+      m += held[i].innovation_m;
+    m /= static_cast<double>(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (whitened_norm(held[i].innovation_m - m, held[i].cov_m2) > config.jump_gate_sigmas)
+        return false;
+    }
+    *mean = m;
+    return true;
+  }
+
+  // Moves the window by delta onto the displaced antenna (see the header).
+  // The IMU factors are translation-invariant: pre-integration is relative,
+  // and the gravitation they evaluate at the states' positions changes by
+  // about 2 g d / R = 3e-6 m/s^2 per metre moved (6e-5 m/s^2 for 20 m: 8 um
+  // of position over a 0.5 s interval), far below the accelerometer's noise.
+  void reanchor(const Eigen::Vector3d& delta, BoardTime t) {
+    position_blocks.clear();  // within its reserved capacity
+    for (int i = 0; i < graph->num_states(); ++i)
+      position_blocks.push_back(blocks_of(graph->state_at(i)).p);
+    const Status s = graph->translate_blocks(position_blocks, delta);
+    if (!s.ok()) {
+      GICI_LOG_WARN("LC: re-anchoring at {:.3f} s failed: {}", t.since_epoch().to_seconds(),
+                    s.error().message());
+      return;
+    }
+    for (int i = 0; i < graph->num_states(); ++i) {
+      Slot& sl = slot(graph->state_at(i));
+      if (sl.position != nullptr)
+        sl.position->translate(delta);
+    }
+    ++counters.jump_reanchors;
+    GICI_LOG_WARN(
+        "LC: re-anchored at {:.3f} s: {} GNSS fixes in a row from {:.3f} s agreed "
+        "{:.2f} m from the INS; window moved by that",
+        t.since_epoch().to_seconds(), held_run, held_since.since_epoch().to_seconds(),
+        delta.norm());
+    held_run = 0;
+    beyond_run = 0;
+  }
+
+  // A held fix's velocity against the predicted antenna velocity, whitened
+  // by its (floored) covariance, within the gate.
+  bool velocity_within_gate(const GnssFix& fix, const NavState& predicted, const ImuBias& bias,
+                            const Eigen::Vector3d& gyro) const noexcept {
+    if (!fix.has_velocity)
+      return false;
+    Eigen::Vector3d ra, va;
+    antenna_motion(predicted, bias, gyro, config.lever_arm_body_m, &ra, &va);
+    const Eigen::Matrix3d cov = floored(fix.velocity_cov_m2_s2, config.velocity_sigma_floor_m_s);
+    return !(whitened_norm(fix.velocity_ecef_m_s - va, cov) > config.jump_gate_sigmas);
   }
 
   const GnssPositionFactor* last_position_factor = nullptr;
@@ -1188,6 +1339,12 @@ Result<std::unique_ptr<LcEstimator>> LcEstimator::create(const LcConfig& config)
   if (!(config.static_alignment_s > 0.0) || !(config.heading_min_speed_m_s > 0.0))
     return make_error(Errc::kInvalidArgument,
                       "LC: static_alignment_s and heading_min_speed_m_s must be positive");
+  if (!(config.jump_gate_sigmas > 0.0) || !std::isfinite(config.jump_gate_sigmas))
+    return make_error(Errc::kInvalidArgument, "LC: jump_gate_sigmas {} (positive, finite)",
+                      config.jump_gate_sigmas);
+  if (config.jump_reset_epochs < 2 || config.jump_reset_epochs > kMaxJumpRun)
+    return make_error(Errc::kInvalidArgument, "LC: jump_reset_epochs {} (in [2, {}])",
+                      config.jump_reset_epochs, kMaxJumpRun);
   if (config.preintegration.max_samples < 10)
     return make_error(Errc::kInvalidArgument, "LC: preintegration.max_samples {} (at least 10)",
                       config.preintegration.max_samples);

@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <memory>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "gici/estimator/graph/graph.hpp"
@@ -341,6 +342,144 @@ TEST(GraphMarginalization, GivenRotationRandomWalkWhenWindowSlidesThenCloseToBat
   // correction after marginalisation (a fraction of the noise squared).
   EXPECT_LT(worst, 1e-6);
   EXPECT_EQ(w.counters().marginalizations, static_cast<std::uint64_t>(kEpochs - kWindow));
+}
+
+// Translation (translate_blocks): the linear random walk above, window slid
+// to the end (priors on the oldest state and c). Moving every position block
+// x_k by d, together with the measurements that see x_k absolutely (x_k = z,
+// x_k - c = z: z += d), leaves every residual, priors included, as it was:
+// the cost is unchanged and the solution is the old one moved by d, which a
+// solve confirms without a step. c (not moved) keeps its value.
+TEST(GraphMarginalization,
+     GivenASlidWindowWhenAllPositionsAndTheirMeasurementsMoveThenTheCostIsUnchanged) {
+  std::mt19937 rng(7);
+  const auto factors = make_linear_factors(rng);
+  // The graph's default tolerances (exact_config's 1e-16 make Ceres iterate
+  // on rounding noise, so an iteration count would say nothing there).
+  GraphConfig config = exact_config();
+  const GraphConfig defaults;
+  config.function_tolerance = defaults.function_tolerance;
+  config.gradient_tolerance = defaults.gradient_tolerance;
+  config.parameter_tolerance = defaults.parameter_tolerance;
+  auto created = Graph::create(config);
+  ASSERT_TRUE(created.ok()) << created.error().message();
+  Graph& g = **created;
+  FactorPool<PseudoMeasurementFactor> absolutes(64);
+  FactorPool<BetweenFactor> betweens(128);
+  struct Placed {
+    ceres::CostFunction* factor;
+    LinearFactor f;
+  };
+  std::vector<Placed> placed;
+  const std::vector<double> zero = {0.0, 0.0, 0.0};
+  auto c_block = g.add_block({}, BlockKind::kVector, zero);
+  ASSERT_TRUE(c_block.ok());
+  std::vector<BlockId> x_blocks(kEpochs);
+  std::size_t next_factor = 0;
+  for (int k = 0; k < kEpochs; ++k) {
+    if (g.full()) {
+      ASSERT_TRUE(g.marginalize_oldest().ok());
+    }
+    auto s = g.append_state(BoardTime::from_ns(k * kStepNs));
+    ASSERT_TRUE(s.ok());
+    auto x = g.add_block(*s, BlockKind::kVector, zero);
+    ASSERT_TRUE(x.ok());
+    x_blocks[static_cast<std::size_t>(k)] = *x;
+    for (; next_factor < factors.size() && factors[next_factor].k == k; ++next_factor) {
+      const auto& f = factors[next_factor];
+      const std::vector<double> z = {f.z.x(), f.z.y(), f.z.z()};
+      Result<ResidualId> added = make_error(Errc::kInternal, "unset");
+      if (f.kind == 1 || f.kind == 2) {
+        auto* p = absolutes.acquire();
+        ASSERT_NE(p, nullptr);
+        ASSERT_TRUE(p->set(BlockKind::kVector, 3, z, isotropic(f.sigma, 3)).ok());
+        const BlockId target = f.kind == 1 ? *x : *c_block;
+        added = g.add_residual(p, nullptr, {&target, 1}, &absolutes);
+        placed.push_back({p, f});
+      } else {
+        auto* b = betweens.acquire();
+        ASSERT_NE(b, nullptr);
+        ASSERT_TRUE(b->set(BlockKind::kVector, 3, z, isotropic(f.sigma, 3)).ok());
+        const BlockId from = f.kind == 0 ? *c_block : x_blocks[static_cast<std::size_t>(k - 1)];
+        const BlockId pair[2] = {from, *x};
+        added = g.add_residual(b, nullptr, pair, &betweens);
+        placed.push_back({b, f});
+      }
+      ASSERT_TRUE(added.ok()) << added.error().message();
+    }
+    ASSERT_EQ(g.solve().stop, SolveStop::kConverged) << "epoch " << k;
+  }
+  ASSERT_EQ(g.num_priors(), 1);
+  auto total_cost = [&] {
+    double cost = 0.0;
+    EXPECT_TRUE(
+        g.problem().Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr));
+    return cost;
+  };
+  const double before = total_cost();
+  std::vector<BlockId> positions;
+  std::vector<Eigen::Vector3d> solved;
+  for (int i = 0; i < g.num_states(); ++i) {
+    const BlockId b = g.state_blocks(g.state_at(i))[0];
+    positions.push_back(b);
+    solved.emplace_back(Eigen::Map<const Eigen::Vector3d>(g.values(b)));
+  }
+  const Eigen::Vector3d c_before = Eigen::Map<const Eigen::Vector3d>(g.values(*c_block));
+  const int oldest = static_cast<int>(g.state_time(g.state_at(0))->ns() / kStepNs);
+
+  const Eigen::Vector3d d(12.5, -7.25, 3.0);
+  ASSERT_TRUE(g.translate_blocks(positions, d).ok());
+  for (const Placed& p : placed) {
+    if ((p.f.kind != 0 && p.f.kind != 1) || p.f.k < oldest)
+      continue;  // not seeing x absolutely, or marginalised
+    const Eigen::Vector3d z = p.f.z + d;
+    const std::vector<double> zv = {z.x(), z.y(), z.z()};
+    if (p.f.kind == 1) {
+      ASSERT_TRUE(static_cast<PseudoMeasurementFactor*>(p.factor)
+                      ->set(BlockKind::kVector, 3, zv, isotropic(p.f.sigma, 3))
+                      .ok());
+    } else {
+      ASSERT_TRUE(static_cast<BetweenFactor*>(p.factor)
+                      ->set(BlockKind::kVector, 3, zv, isotropic(p.f.sigma, 3))
+                      .ok());
+    }
+  }
+  const double after = total_cost();
+  EXPECT_GT(before, 1.0);
+  EXPECT_NEAR(after, before, 1e-9 * before);
+  const SolveReport report = g.solve();
+  EXPECT_EQ(report.stop, SolveStop::kConverged);
+  EXPECT_LE(report.iterations, 1);
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    const Eigen::Vector3d x = Eigen::Map<const Eigen::Vector3d>(g.values(positions[i]));
+    EXPECT_LT((x - (solved[i] + d)).norm(), 1e-9) << "state " << i;
+  }
+  EXPECT_LT((Eigen::Map<const Eigen::Vector3d>(g.values(*c_block)) - c_before).norm(), 1e-9);
+  std::printf(
+      "translation by %.2f m: cost %.9g before, %.9g after; solve after it: %d iterations\n",
+      d.norm(), before, after, report.iterations);
+}
+
+TEST(GraphMarginalization, GivenABlockThatIsNotAPositionWhenTranslatedThenNothingMoves) {
+  auto created = Graph::create(exact_config());
+  ASSERT_TRUE(created.ok());
+  Graph& g = **created;
+  auto s = g.append_state(BoardTime::from_ns(0));
+  ASSERT_TRUE(s.ok());
+  const std::vector<double> p = {1.0, 2.0, 3.0};
+  const std::vector<double> q = {1.0, 0.0, 0.0, 0.0};
+  auto bp = g.add_block(*s, BlockKind::kVector, p);
+  auto bq = g.add_block(*s, BlockKind::kQuaternion, q);
+  ASSERT_TRUE(bp.ok() && bq.ok());
+  const BlockId both[2] = {*bp, *bq};
+  const Status st = g.translate_blocks(both, Eigen::Vector3d(1.0, 1.0, 1.0));
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.error().message().find("not a 3-value vector block"), std::string::npos)
+      << st.error().message();
+  EXPECT_EQ(g.values(*bp)[0], 1.0) << "nothing moved";
+  ASSERT_TRUE(g.remove_block(*bp).ok());
+  const BlockId gone[1] = {*bp};
+  EXPECT_FALSE(g.translate_blocks(gone, Eigen::Vector3d(1.0, 1.0, 1.0)).ok());
 }
 
 }  // namespace

@@ -46,6 +46,10 @@ struct Scenario {
   // epochs come on time.
   double imu_silence_from = -1.0, imu_silence_to = -1.0;
   bool gnss_refusals_expected = false;
+  // GNSS positions in [jump_from, jump_to) moved by jump_m (ECEF): a
+  // displaced antenna, or for one epoch an outlier.
+  double jump_from = -1.0, jump_to = -1.0;
+  Eigen::Vector3d jump_m = Eigen::Vector3d::Zero();
 };
 
 struct LcRun {
@@ -108,6 +112,8 @@ LcRun run_scenario(const Scenario& sc, LcConfig config = {}) {
         const Eigen::Vector3d w_eb = truth.gyro - truth.r.transpose() * earth_rotation_ecef();
         fix.velocity_ecef_m_s = truth.v + truth.r * w_eb.cross(kLever);
         fix.velocity_cov_m2_s2 = Eigen::Matrix3d::Identity() * 4e-4;
+        if (t >= sc.jump_from && t < sc.jump_to)
+          fix.position_ecef_m += sc.jump_m;
         if (sc.noise) {
           for (int i = 0; i < 3; ++i) {
             fix.position_ecef_m(i) += 0.01 * n01(rng);
@@ -220,6 +226,90 @@ TEST(LooseCoupling, GivenNoiseFreeSensorsThenPositionAttitudeAndBiasesConvergeTo
   EXPECT_LT(e.tilt_deg, 0.02);
   EXPECT_LT((run.final_bias.gyro_rad_s - kGyroBias).norm() * kRadToDeg, 0.003);
   EXPECT_LT((run.final_bias.accel_m_s2 - kAccelBias).norm(), 0.003);
+}
+
+// Worst position error over [t_from, t_to) against the truth moved by `shift_m`.
+double shifted_error_m(const LcRun& run, double t_from, double t_to,
+                       const Eigen::Vector3d& shift_m) {
+  double worst = 0.0;
+  for (std::size_t i = 0; i < run.outputs.size(); ++i) {
+    const double t = run.outputs[i].t.since_epoch().to_seconds();
+    if (t >= t_from && t < t_to)
+      worst = std::max(worst, (run.outputs[i].state.p_m - run.truths[i].p - shift_m).norm());
+  }
+  return worst;
+}
+
+LcConfig with_jump_handling() {
+  LcConfig c;
+  c.jump_handling = true;
+  c.jump_reset_epochs = 5;
+  return c;
+}
+
+// GIVEN jump handling on WHEN one GNSS epoch (at 70 s) is 30 m off THEN it is
+// held out (the INS coasts a quarter second), the next fix agrees again, so
+// it is counted rejected, nothing is re-anchored, and the error stays at the
+// nominal 3 cm of the first test. The fault-free run holds nothing.
+TEST(LooseCoupling,
+     GivenJumpHandlingWhenOneFixIsThirtyMetresOffThenItIsRejectedAndTheErrorStaysNominal) {
+  Scenario nominal;
+  nominal.duration_s = 90.0;
+  const LcRun clean = run_scenario(nominal, with_jump_handling());
+  EXPECT_EQ(clean.counters.jump_held, 0u);
+  EXPECT_EQ(clean.counters.fixes_beyond_gate, 0u);
+  // Every fix after the one that set the heading is gated.
+  EXPECT_EQ(clean.counters.fixes_gated, clean.counters.gnss_used - 1);
+  Scenario sc = nominal;
+  sc.jump_from = 70.0;
+  sc.jump_to = 70.1;  // the 70.00 s epoch only
+  sc.jump_m = Eigen::Vector3d(18.0, -24.0, 0.0);
+  const LcRun run = run_scenario(sc, with_jump_handling());
+  EXPECT_EQ(run.counters.fixes_beyond_gate, 1u);
+  EXPECT_EQ(run.counters.jump_held, 1u);
+  EXPECT_EQ(run.counters.jump_rejected, 1u);
+  EXPECT_EQ(run.counters.jump_reanchors, 0u);
+  EXPECT_GT(run.counters.innovation_max_m, 29.0);
+  const double worst = shifted_error_m(run, 60.0, 90.0, Eigen::Vector3d::Zero());
+  EXPECT_LT(worst, 0.03);
+  std::printf(
+      "30 m outlier at 70 s: held %llu, rejected %llu; worst error 60-90 s %.4f m "
+      "(fault-free %.4f m)\n",
+      static_cast<unsigned long long>(run.counters.jump_held),
+      static_cast<unsigned long long>(run.counters.jump_rejected), worst,
+      shifted_error_m(clean, 60.0, 90.0, Eigen::Vector3d::Zero()));
+}
+
+// GIVEN jump handling on WHEN from 70 s on every GNSS position is 20 m off
+// (the antenna moved) THEN the first jump_reset_epochs (5) fixes are held,
+// the fifth re-anchors the window (once), and from then on the estimate
+// agrees with the displaced truth within the nominal error. Without jump
+// handling the window's prior holds the old position for seconds.
+TEST(LooseCoupling,
+     GivenJumpHandlingWhenTheAntennaJumpsTwentyMetresThenTheWindowIsReanchoredAfterFiveFixes) {
+  Scenario sc;
+  sc.duration_s = 90.0;
+  sc.jump_from = 70.0;
+  sc.jump_to = 1e9;
+  sc.jump_m = Eigen::Vector3d(0.0, 12.0, -16.0);
+  const LcRun run = run_scenario(sc, with_jump_handling());
+  EXPECT_EQ(run.counters.jump_held, 5u);
+  EXPECT_EQ(run.counters.jump_reanchors, 1u);
+  EXPECT_EQ(run.counters.jump_rejected, 0u);
+  EXPECT_EQ(run.counters.fixes_beyond_gate, 5u);
+  const double before = shifted_error_m(run, 60.0, 70.0, Eigen::Vector3d::Zero());
+  const double after = shifted_error_m(run, 71.0, 90.0, sc.jump_m);  // the 5th fix: 71.00 s
+  EXPECT_LT(before, 0.03);
+  EXPECT_LT(after, 0.03);
+  const LcRun plain = run_scenario(sc);
+  EXPECT_EQ(plain.counters.jump_reanchors, 0u);
+  const double plain_after = shifted_error_m(plain, 71.0, 75.0, sc.jump_m);
+  EXPECT_GT(plain_after, 1.0) << "without it the prior holds the old position";
+  std::printf(
+      "20 m jump at 70 s: re-anchored after %llu held fixes; worst error against the "
+      "displaced truth from 71 s %.4f m (before the jump %.4f m; without jump handling "
+      "%.2f m over 71-75 s)\n",
+      static_cast<unsigned long long>(run.counters.jump_held), after, before, plain_after);
 }
 
 TEST(LooseCoupling, GivenTenSecondsWithoutGnssThenTheDriftAtTheEndStaysUnderAMetre) {

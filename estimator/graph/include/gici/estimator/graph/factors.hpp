@@ -89,6 +89,10 @@ class MarginalPriorFactor final : public ceres::CostFunction {
   [[nodiscard]] Eigen::Map<Eigen::MatrixXd, 0, Eigen::OuterStride<>> jacobian(int rows) noexcept;
   [[nodiscard]] Eigen::Map<Eigen::VectorXd> residual(int rows) noexcept;
   void set_rows(int rows) noexcept;
+  // Adds delta (as many values as the block has) to the linearisation point
+  // of vector block k: with the block's value moved by the same delta the
+  // residual is unchanged (Graph::translate_blocks).
+  Status shift_linearisation_point(int k, std::span<const double> delta) noexcept;
 
   [[nodiscard]] int num_blocks() const noexcept { return num_blocks_; }
   [[nodiscard]] int dimension() const noexcept { return dimension_; }

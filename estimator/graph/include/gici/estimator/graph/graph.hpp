@@ -184,6 +184,15 @@ class Graph {
   // Removes any set of blocks the same way (e.g. ambiguities of a lost satellite).
   Status marginalize_blocks(std::span<const BlockId> blocks);
 
+  // --- Translation ----------------------------------------------------------------
+  // Moves 3-value vector blocks (positions) by delta: their values and, in
+  // every marginal prior on them, their linearisation point x0, so that each
+  // prior's residual is unchanged. The caller moves the measurements of its
+  // own factors on those blocks (e.g. re-anchoring a window onto a displaced
+  // antenna). Every block must be alive and a 3-value vector block, else
+  // nothing moves (an error). Allocates nothing.
+  Status translate_blocks(std::span<const BlockId> blocks, const Eigen::Vector3d& delta);
+
   // --- Solving ------------------------------------------------------------------
   SolveReport solve();
   // Copies the newest state's blocks (at most kMaxPublishedBlocks) into `out`.

@@ -28,6 +28,10 @@ class GnssPositionFactor final : public ceres::CostFunction {
   // Errors when the covariance is not positive definite or a value is not finite.
   Status set(const Eigen::Vector3d& position_ecef_m, const Eigen::Matrix3d& covariance,
              const Eigen::Vector3d& lever_arm_body_m) noexcept;
+  // Moves the measured position by delta (the window re-anchored onto a
+  // displaced antenna, loose_coupling.hpp).
+  void translate(const Eigen::Vector3d& delta_m) noexcept { z_ += delta_m; }
+  [[nodiscard]] const Eigen::Vector3d& measurement() const noexcept { return z_; }
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
 

@@ -47,6 +47,30 @@
 // (graph insert_state) and the factor it falls in is replaced by the two
 // halves. Older than the window, or a repeat: refused (counted).
 //
+// Innovation gate (every GNSS position of an epoch newer than the newest
+// state, loose coupling): before its factors are added, the fix is compared
+// with the antenna position the INS predicts at its time, whitened by the
+// fix's covariance (position_sigma_floor_m applied). Beyond jump_gate_sigmas
+// it is counted (fixes_beyond_gate, the longest run, the largest innovation).
+// With jump_handling on (off by default; the firmware's navigation stage
+// turns it on for its SPP fixes) such a fix is also held out: its state is
+// added with its velocity factor only if that passes the same gate on the
+// velocity, else with none, and the INS coasts (the status turns
+// kDeadReckoning after gnss_timeout_s). Then:
+//   - a run of held fixes that ends with a fix inside the gate was outliers
+//     (jump_rejected += the run's length, logged);
+//   - when jump_reset_epochs held fixes in a row agree with each other (each
+//     innovation within the gate, by its own covariance, of the run's mean)
+//     the antenna has moved: the window is re-anchored by that mean delta.
+//     Every state's position += delta, the measurement of every GNSS position
+//     factor in the window += delta (those fixes saw the old antenna) and the
+//     marginal prior's linearisation point of every position block += delta
+//     (graph translate_blocks), so that nothing in the window pulls back to
+//     the old place. The fix completing the run is then used as any other;
+//     the earlier held fixes stay out (their states keep the coasted
+//     positions, translated). Counted (jump_reanchors) and logged.
+// A fix placed in the window (late, see above) is not gated.
+//
 // Outliers (optional, off by default): after a solve, a GNSS position whose
 // whitened residual norm exceeds position_outlier_chi is taken out and the
 // epoch solved again (counted); its velocity likewise.
@@ -112,6 +136,8 @@ struct GnssFix {
   RawGnss raw;
 };
 
+inline constexpr int kMaxJumpRun = 32;  // largest LcConfig::jump_reset_epochs
+
 struct LcConfig {
   PreintegrationConfig preintegration;                         // noise, samples per interval
   Eigen::Vector3d lever_arm_body_m = Eigen::Vector3d::Zero();  // IMU -> antenna
@@ -127,6 +153,12 @@ struct LcConfig {
   // worse.
   double position_outlier_chi = 0.0;
   double velocity_outlier_chi = 0.0;
+  // Innovation gate and re-anchoring (see above): the gate in the fix's
+  // sigmas, whether fixes beyond it are held out, and how many held fixes
+  // in a row that agree re-anchor the window (2 .. kMaxJumpRun).
+  double jump_gate_sigmas = 5.0;
+  bool jump_handling = false;
+  int jump_reset_epochs = 5;
   // Graph.
   int window_size = 10;
   int max_iterations = 10;
@@ -226,6 +258,15 @@ struct LcCounters {
   std::uint64_t gnss_ahead_of_imu = 0;    // queued (kept until the IMU passes it)
   std::uint64_t position_outliers = 0;
   std::uint64_t velocity_outliers = 0;
+  // Innovation gate (jump_gate_sigmas).
+  std::uint64_t fixes_gated = 0;          // positions compared with the INS prediction
+  std::uint64_t fixes_beyond_gate = 0;    // of them, beyond the gate
+  std::uint64_t beyond_gate_run_max = 0;  // most beyond the gate in a row
+  double innovation_max_m = 0.0;          // largest fix - prediction distance
+  std::uint64_t jump_held = 0;            // jump_handling: position factors held out
+  std::uint64_t jump_velocity_held = 0;   // of those epochs, velocity beyond its gate as well
+  std::uint64_t jump_rejected = 0;        // held fixes of runs that ended inside the gate
+  std::uint64_t jump_reanchors = 0;       // window translated onto a moved antenna
   std::uint64_t imu_only_states = 0;
   std::uint64_t non_holonomic = 0;  // constraints added
   std::uint64_t zero_velocity = 0;  // states found at rest (zero velocity and rate added)
