@@ -679,6 +679,7 @@ Status Firmware::open_navigation(sim::SimBackend& backend, const std::string& di
   if (lockstep_)
     nav.lc.max_solver_time_s = kLockstepSolveTimeS;
   report_.nav.solve_budget_s = nav.lc.max_solver_time_s;
+  report_.nav.jump_gate_sigmas = nav.lc.jump_gate_sigmas;
   report_.nav.max_gnss_lateness_s = nav.max_gnss_lateness_s;
   for (int k = 0; k < 3; ++k)
     report_.nav.lever_arm_m[static_cast<std::size_t>(k)] = nav.lc.lever_arm_body_m[k];

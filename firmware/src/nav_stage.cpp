@@ -29,10 +29,6 @@ Result<std::unique_ptr<NavStage>> NavStage::create(const NavStageConfig& config)
   }
   const double window_s =
       (config.lc.window_size - 2) * config.lc.max_imu_interval_s + config.lc.max_gnss_delay_s;
-  if (!(config.innovation_gate_sigmas > 0.0) || !std::isfinite(config.innovation_gate_sigmas))
-    return make_error(Errc::kInvalidArgument,
-                      "navigation: innovation_gate_sigmas must be positive and finite (got {})",
-                      config.innovation_gate_sigmas);
   if (!(config.max_gnss_lateness_s > 0.0) || config.max_gnss_lateness_s > window_s) {
     return make_error(Errc::kInvalidArgument,
                       "navigation: max_gnss_lateness_s {} s (above 0, at most the {} s the "
@@ -77,30 +73,6 @@ void NavStage::on_receiver_time(std::int64_t arrival_ns, GpsTime gps, std::uint8
 void NavStage::advance(std::int64_t now_ns) noexcept {
   clock_.advance(now_ns);
   publish_clock();
-}
-
-// The fix against the estimator's prediction at its time (before it is
-// added): whitened by the fix's own covariance. Counted, not acted on.
-void NavStage::screen_fix(const ins::GnssFix& fix) noexcept {
-  ins::LcOutput predicted;
-  if (!lc_->state_at(fix.t, &predicted))
-    return;  // not yet navigating, or behind the newest state
-  ++counts_.gnss_screened;
-  const Eigen::Vector3d v = fix.position_ecef_m - predicted.antenna_position_ecef_m;
-  const Eigen::Matrix3d cov = fix.position_cov_m2 + Eigen::Matrix3d::Identity() * 1e-6;
-  const double chi = std::sqrt(std::max(0.0, v.dot(cov.ldlt().solve(v))));
-  counts_.innovation_max_m = std::max(counts_.innovation_max_m, v.norm());
-  if (!(chi > config_.innovation_gate_sigmas)) {
-    inconsistent_run_ = 0;
-    return;
-  }
-  ++counts_.gnss_inconsistent;
-  ++inconsistent_run_;
-  counts_.inconsistent_run_max = std::max(counts_.inconsistent_run_max, inconsistent_run_);
-  GICI_LOG_RATE_LIMITED(inconsistent_log_, fix.t.ns(), log::Level::kWarn,
-                        "navigation: GNSS fix {:.1f} m ({:.1f} sigma) from the GNSS/INS "
-                        "prediction, {} epochs in a row; used",
-                        v.norm(), chi, inconsistent_run_);
 }
 
 // An epoch more than max_gnss_lateness_s late: counted and logged, not fed.
@@ -154,7 +126,6 @@ void NavStage::on_spp_solution(const gnss::SppSolution& solution,
     fix.velocity_cov_m2_s2 = Eigen::Matrix3d::Identity() *
                              (config_.spp_velocity_sigma_m_s * config_.spp_velocity_sigma_m_s);
   }
-  screen_fix(fix);
   const auto t0 = std::chrono::steady_clock::now();
   const Status added = lc_->add_gnss(fix);
   const std::int64_t ns =

@@ -169,6 +169,8 @@ void drops(Json& j, const FirmwareReport& r) {
     drop(j, "navigation", "GNSS epochs refused", n.counts.gnss_refused);
     drop(j, "navigation", "GNSS epochs too late", n.counts.gnss_late_dropped);
     drop(j, "navigation", "IMU samples refused", n.counts.imu_refused);
+    drop(j, "navigation", "GNSS positions held out (beyond the INS gate)", n.lc.jump_held);
+    drop(j, "navigation", "of them rejected as outliers", n.lc.jump_rejected);
     const ExportCounters& e = n.exported;
     drop(j, "export", "export ring overflow", n.export_ring_overflow);
     drop(j, "export", "samples refused", e.samples_refused);
@@ -220,6 +222,9 @@ std::string format_profile_json(const FirmwareReport& r) {
   j.field("from", quoted("wall time of each LcEstimator::add_gnss (the solve) per GNSS epoch"));
   j.field("budget_us", number(r.nav.solve_budget_s * 1e6));
   j.field("epochs", count(r.nav.counts.gnss_fed));
+  j.field("positions_held", count(r.nav.lc.jump_held));
+  j.field("positions_rejected", count(r.nav.lc.jump_rejected));
+  j.field("reanchors", count(r.nav.lc.jump_reanchors));
   histogram(j, r.nav.counts.add_gnss_time);
   j.close('}');
 

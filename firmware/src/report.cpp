@@ -116,9 +116,10 @@ void append_nav(Appender& put, const NavReport& n) {
       "{} solutions from the window\n",
       c.gnss_late_dropped, n.max_gnss_lateness_s, c.gnss_out_of_order,
       static_cast<double>(c.gnss_lateness_ns_max) * 1e-9, c.epochs_late);
-  put("    GNSS fixes vs the GNSS/INS prediction: {} compared, {} inconsistent (most {} in a row), "
-      "largest {:.1f} m\n",
-      c.gnss_screened, c.gnss_inconsistent, c.inconsistent_run_max, c.innovation_max_m);
+  put("    GNSS fixes vs the GNSS/INS prediction: {} compared, {} beyond {:.0f} sigma (most {} in "
+      "a row), largest {:.1f} m; {} held out, {} rejected as outliers, {} re-anchors\n",
+      n.lc.fixes_gated, n.lc.fixes_beyond_gate, n.jump_gate_sigmas, n.lc.beyond_gate_run_max,
+      n.lc.innovation_max_m, n.lc.jump_held, n.lc.jump_rejected, n.lc.jump_reanchors);
   put("    IMU samples: {} ({} refused); estimator status at the end: {}\n", c.imu_samples,
       c.imu_refused, n.lc_status);
   put("    epoch solutions: {}", c.epochs_solved);

@@ -808,78 +808,91 @@ std::pair<double, double> displaced_error_m(GpsTime t, const Eigen::Vector3d& p,
 // antenna 20 m further east (code and phase of every satellite moved by the
 // range change along its line of sight, satellites from the broadcast
 // ephemeris) THEN the SPP follows at once: against the displaced truth its
-// error is the nominal one, which checks the injected geometry. What the
-// GNSS/INS does (stated here as measured, a known gap): it neither rejects
-// the fixes nor resets to them. Its outlier test is off, so every fix is
-// used (none refused, none an outlier), but the window's prior holds the
-// old position: the estimate moves toward the new one by about 0.3 m/s at
-// first and is still metres off a minute later, while the status says
-// navigating. The navigation stage flags it: every fix beyond 5 of its own
-// sigmas from the GNSS/INS prediction is counted as inconsistent (none in
-// the fault-free run), in one run from the jump on.
-TEST(FirmwareFaults, GivenAnAntennaJumpThenTheSppFollowsAndTheGnssInsIsFlaggedWhileItCatchesUp) {
+// error is the nominal one, which checks the injected geometry. The
+// GNSS/INS (jump handling on in the navigation stage, loose_coupling.hpp)
+// flags, coasts and recovers: the first fixes after the jump are beyond 5
+// sigma of its INS prediction and held out (the INS coasts, the status turns
+// dead-reckoning), and when jump_reset_epochs (5) of them in a row agree the
+// window is re-anchored onto the moved antenna (once); two seconds later the
+// GNSS/INS is within a metre of the displaced truth and navigating again.
+// The fault-free run holds and re-anchors nothing.
+TEST(FirmwareFaults, GivenAnAntennaJumpThenTheSppFollowsAndTheGnssInsCoastsThenReanchors) {
   const FaultRun r =
       run_to_end(fault_folder("jump", "  - position_jump: {at: 120, east: 20, north: 0, up: 0}\n"));
   const FaultRun& nominal = nominal_run();
   ASSERT_FALSE(r.nav.empty());
   const Eigen::Vector3d jump(20.0, 0.0, 0.0);
+  constexpr double kAt = 120.0;
+  constexpr std::uint64_t kResetEpochs = 5;  // the navigation stage's jump_reset_epochs
   EXPECT_GT(r.report.replay.jumped_signals, 100u * 10u);
   EXPECT_EQ(r.report.replay.jump_sats_unknown, 0u);
   // The SPP against the displaced truth from the jump on, the fault-free SPP against the truth.
   std::vector<double> spp_h, nominal_h;
   for (const EpochSolution& e : r.spp) {
     const double s = since_start_s(r, e.time);
-    if (s >= 120.0 && e.status == gnss::SppStatus::kOk)
+    if (s >= kAt && e.status == gnss::SppStatus::kOk)
       spp_h.push_back(displaced_error_m(e.time, e.position_ecef_m, jump).first);
   }
   for (const EpochSolution& e : nominal.spp) {
     const double s = since_start_s(nominal, e.time);
-    if (s >= 120.0 && e.status == gnss::SppStatus::kOk)
+    if (s >= kAt && e.status == gnss::SppStatus::kOk)
       nominal_h.push_back(horizontal_error_m(e.time, e.position_ecef_m));
   }
   ASSERT_GE(spp_h.size(), 90u);
   EXPECT_LT(rms(spp_h), rms(nominal_h) + 0.1) << "the SPP is at the displaced antenna";
-  // Every fix used, as in the fault-free run.
+  // Fault-free: every fix inside the gate.
+  const ins::LcCounters& c0 = nominal.report.nav.lc;
+  EXPECT_EQ(c0.fixes_beyond_gate, 0u);
+  EXPECT_EQ(c0.jump_held, 0u);
+  EXPECT_EQ(c0.jump_reanchors, 0u);
+  EXPECT_GT(c0.fixes_gated, 150u);
+  EXPECT_LT(c0.innovation_max_m, 5.0);
+  // The jump: one run of held fixes, the last of them re-anchoring; every
+  // other fix used as in the fault-free run.
   const NavReport& n = r.report.nav;
-  EXPECT_EQ(n.lc.gnss_used, nominal.report.nav.lc.gnss_used);
+  EXPECT_EQ(n.lc.fixes_beyond_gate, kResetEpochs);
+  EXPECT_EQ(n.lc.beyond_gate_run_max, kResetEpochs);
+  EXPECT_EQ(n.lc.jump_held, kResetEpochs);
+  EXPECT_EQ(n.lc.jump_reanchors, 1u);
+  EXPECT_EQ(n.lc.jump_rejected, 0u);
+  EXPECT_EQ(n.lc.gnss_used + kResetEpochs - 1, c0.gnss_used) << "all but the held ones";
   EXPECT_EQ(n.lc.position_outliers, 0u);
   EXPECT_EQ(n.counts.gnss_refused, 0u);
-  EXPECT_EQ(nominal.report.nav.counts.gnss_inconsistent, 0u);
-  EXPECT_LT(nominal.report.nav.counts.innovation_max_m, 5.0);
-  EXPECT_GE(n.counts.gnss_inconsistent, 30u);
-  EXPECT_EQ(n.counts.inconsistent_run_max, n.counts.gnss_inconsistent) << "one run, from the jump";
-  EXPECT_GT(n.counts.innovation_max_m, 19.0);
-  EXPECT_LT(n.counts.innovation_max_m, 21.0);
-  // The GNSS/INS error against the displaced truth: large at the jump, then
-  // shrinking, still metres a minute later.
-  double at_121 = -1.0, at_130 = -1.0, at_180 = -1.0;
+  EXPECT_GT(n.lc.innovation_max_m, 19.0);
+  EXPECT_LT(n.lc.innovation_max_m, 21.0);
+  // The GNSS/INS against the displaced truth: coasting (flagged) while the
+  // fixes are held, within a metre from 2 s after the re-anchoring fix on.
+  const double settled_s = kAt + static_cast<double>(kResetEpochs) + 2.0;
+  double worst_after = 0.0, at_121 = -1.0;
+  int settled = 0, coasting = 0;
   for (const NavEpoch& e : r.nav) {
     const double s = since_start_s(r, e.time);
     const double h = displaced_error_m(e.time, e.antenna_position_ecef_m, jump).first;
     if (std::abs(s - 121.0) < 0.5)
       at_121 = h;
-    if (std::abs(s - 130.0) < 0.5)
-      at_130 = h;
-    if (std::abs(s - 180.0) < 0.5)
-      at_180 = h;
-    if (s >= 120.0) {
+    if (s >= kAt + 2.0 && s < kAt + static_cast<double>(kResetEpochs) - 1.0 &&
+        e.status == ins::LcStatus::kDeadReckoning)
+      ++coasting;
+    if (s >= settled_s && h >= 0.0) {
+      worst_after = std::max(worst_after, h);
+      ++settled;
       EXPECT_EQ(e.status, ins::LcStatus::kNavigating) << s;
     }
   }
   ASSERT_GE(at_121, 0.0);
-  ASSERT_GE(at_180, 0.0);
-  EXPECT_GT(at_121, 15.0);
-  EXPECT_LT(at_180, at_130 - 5.0) << "it follows the fixes";
-  EXPECT_GT(at_180, 3.0) << "slowly: the window's prior holds the old position";
+  ASSERT_GE(settled, 50);
+  EXPECT_GT(at_121, 15.0) << "coasting at the old position";
+  EXPECT_GE(coasting, 2) << "the coast is flagged";
+  EXPECT_LT(worst_after, 1.0);
   std::printf(
       "antenna jump 20 m east at 120 s: %llu signals moved; SPP horizontal RMS against the "
-      "displaced truth %.3f m (fault-free %.3f m); every fix used (%llu), %llu in a row "
-      "inconsistent with the GNSS/INS prediction (largest %.1f m); GNSS/INS horizontal error "
-      "against the displaced truth %.1f m at 121 s, %.1f m at 130 s, %.1f m at 180 s\n",
+      "displaced truth %.3f m (fault-free %.3f m); %llu fixes held (largest innovation %.1f m), "
+      "%llu re-anchor; GNSS/INS horizontal error against the displaced truth %.1f m at 121 s, "
+      "at most %.3f m from %.0f s on (%d epochs)\n",
       static_cast<unsigned long long>(r.report.replay.jumped_signals), rms(spp_h), rms(nominal_h),
-      static_cast<unsigned long long>(n.lc.gnss_used),
-      static_cast<unsigned long long>(n.counts.inconsistent_run_max), n.counts.innovation_max_m,
-      at_121, at_130, at_180);
+      static_cast<unsigned long long>(n.lc.jump_held), n.lc.innovation_max_m,
+      static_cast<unsigned long long>(n.lc.jump_reanchors), at_121, worst_after, settled_s,
+      settled);
 }
 
 }  // namespace

@@ -156,6 +156,7 @@ struct NavReport {
   std::uint64_t pps_ring_pushed = 0;
   std::size_t pps_ring_high_water = 0;
   double solve_budget_s = 0.0;       // the GNSS/INS solve's wall-time bound
+  double jump_gate_sigmas = 0.0;     // the GNSS/INS innovation gate (fix sigmas)
   double max_gnss_lateness_s = 0.0;  // later GNSS epochs are dropped (NavStageConfig)
 };
 

@@ -36,13 +36,15 @@
 // newest up to max_gnss_delay_s behind the IMU, one state given up to make
 // room): (window_size - 2) * max_imu_interval_s + max_gnss_delay_s.
 //
-// Consistency. Each fix is compared, before it is added, with the
-// estimator's prediction at its time (antenna position), whitened by the
-// fix's covariance: beyond innovation_gate_sigmas it is counted as
-// inconsistent (gnss_inconsistent, the longest run of them, logged) and
-// still used: the estimator itself takes every fix (its outlier rejection is
-// off, loose_coupling.hpp), so a lasting jump of the antenna is followed only
-// as fast as the window's prior lets go (docs/architecture.md, position_jump).
+// Consistency. The estimator gates each fix against its INS prediction and
+// the stage turns its jump handling on (LcConfig::jump_handling, the gate
+// jump_gate_sigmas = 5 of the fix's sigmas, jump_reset_epochs = 5;
+// loose_coupling.hpp): a fix beyond the gate is held out while the INS
+// coasts; a run of them that ends with a consistent fix is rejected as
+// outliers; five in a row that agree re-anchor the estimator's window onto
+// the moved antenna (docs/architecture.md, position_jump). The report shows
+// the estimator's counts (LcCounters: fixes_gated, fixes_beyond_gate,
+// jump_held, jump_rejected, jump_reanchors).
 //
 // Everything is sized at create(); the handlers allocate nothing of ours
 // (Ceres allocates inside a solve, as loose_coupling.hpp says).
@@ -71,8 +73,17 @@
 
 namespace gici::fw {
 
+// The estimator's configuration as the stage uses it: jump handling on.
+inline ins::LcConfig nav_stage_lc_config() noexcept {
+  ins::LcConfig c;
+  c.jump_handling = true;
+  c.jump_gate_sigmas = 5.0;
+  c.jump_reset_epochs = 5;
+  return c;
+}
+
 struct NavStageConfig {
-  ins::LcConfig lc;
+  ins::LcConfig lc = nav_stage_lc_config();
   timing::PpsClockConfig clock;
   // A GNSS epoch is given to the estimator only when the clock model maps
   // its GPS time with a fine state and a sigma at most this (ns).
@@ -85,8 +96,6 @@ struct NavStageConfig {
   double spp_velocity_sigma_m_s = 0.0;
   // Latest a GNSS epoch may arrive and still be used (s; see above).
   double max_gnss_lateness_s = 2.0;
-  // A fix further than this (its own sigmas) from the prediction is counted inconsistent.
-  double innovation_gate_sigmas = 5.0;
   std::size_t history = 100'000;  // epoch solutions kept
 };
 
@@ -107,20 +116,16 @@ struct NavEpoch {
 struct NavStageCounts {
   std::uint64_t pps_edges = 0;
   std::uint64_t time_messages = 0;
-  std::uint64_t gnss_epochs = 0;           // SPP solutions offered
-  std::uint64_t gnss_not_solved = 0;       // the SPP failed: nothing to give
-  std::uint64_t gnss_coasted = 0;          // of those, timed: the IMU propagation is kept
-  std::uint64_t gnss_without_time = 0;     // the clock model could not map it finely enough
-  std::uint64_t gnss_fed = 0;              // given to the estimator
-  std::uint64_t gnss_refused = 0;          // the estimator refused (an error status)
-  std::uint64_t gnss_late_dropped = 0;     // more than max_gnss_lateness_s late: not fed
-  std::uint64_t gnss_out_of_order = 0;     // fed after a newer epoch
-  std::int64_t gnss_lateness_ns_max = 0;   // largest lateness of an epoch fed
-  std::uint64_t epochs_late = 0;           // epoch solutions taken from the window (late)
-  std::uint64_t gnss_screened = 0;         // fixes compared with the prediction
-  std::uint64_t gnss_inconsistent = 0;     // of them, beyond innovation_gate_sigmas
-  std::uint64_t inconsistent_run_max = 0;  // most inconsistent fixes in a row
-  double innovation_max_m = 0.0;           // largest fix - prediction distance
+  std::uint64_t gnss_epochs = 0;          // SPP solutions offered
+  std::uint64_t gnss_not_solved = 0;      // the SPP failed: nothing to give
+  std::uint64_t gnss_coasted = 0;         // of those, timed: the IMU propagation is kept
+  std::uint64_t gnss_without_time = 0;    // the clock model could not map it finely enough
+  std::uint64_t gnss_fed = 0;             // given to the estimator
+  std::uint64_t gnss_refused = 0;         // the estimator refused (an error status)
+  std::uint64_t gnss_late_dropped = 0;    // more than max_gnss_lateness_s late: not fed
+  std::uint64_t gnss_out_of_order = 0;    // fed after a newer epoch
+  std::int64_t gnss_lateness_ns_max = 0;  // largest lateness of an epoch fed
+  std::uint64_t epochs_late = 0;          // epoch solutions taken from the window (late)
   // Fed or coasted epochs with no solution to keep: before the estimator has
   // states (the heading), or behind its newest state with no state of theirs.
   std::uint64_t epochs_unsolved = 0;
@@ -171,7 +176,6 @@ class NavStage {
   void publish_clock() noexcept;
   void record_due(std::int64_t imu_t_ns) noexcept;
   bool too_late(GpsTime time, std::int64_t board_ns, std::int64_t arrival_ns) noexcept;
-  void screen_fix(const ins::GnssFix& fix) noexcept;
 
   struct Pending {
     GpsTime time;
@@ -195,8 +199,6 @@ class NavStage {
   bool have_imu_ = false;
   std::int64_t newest_fed_ns_ = 0;  // board time of the newest epoch fed (or coasted)
   log::RateLimitedLog late_log_{1'000'000'000};
-  std::uint64_t inconsistent_run_ = 0;
-  log::RateLimitedLog inconsistent_log_{10'000'000'000};
   std::vector<NavEpoch> history_;
   NavStageCounts counts_;
 };
