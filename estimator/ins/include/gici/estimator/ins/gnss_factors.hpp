@@ -31,7 +31,6 @@ class GnssPositionFactor final : public ceres::CostFunction {
   // Moves the measured position by delta (the window re-anchored onto a
   // displaced antenna, loose_coupling.hpp).
   void translate(const Eigen::Vector3d& delta_m) noexcept { z_ += delta_m; }
-  [[nodiscard]] const Eigen::Vector3d& measurement() const noexcept { return z_; }
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
 
