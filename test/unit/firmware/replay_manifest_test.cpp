@@ -1,6 +1,9 @@
 // replay.yaml, the manifest of a gici-fw recording folder.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <set>
+#include <sstream>
 #include <string>
 
 #include "gici/replay/replay_manifest.hpp"
@@ -22,6 +25,22 @@ TEST(ReplayManifest, GivenEveryKeyThenPathsResolveUnderTheFolderUnlessAbsolute) 
   EXPECT_EQ(set->imu, "/rec/imu.csv");
   EXPECT_EQ(set->imu_format, ImuLogFormat::kGins);
   EXPECT_EQ(set->imu_tag, "/rec/imu.csv.tag");
+}
+
+// The fuzz target's seed is a manifest that parses, with one fault of every
+// kind (a seed refused at its first line would leave the fault parser unfuzzed).
+TEST(ReplayManifest, GivenTheFuzzSeedThenItParsesWithEveryFaultKind) {
+  const std::string path = std::string(GICI_SOURCE_DIR) + "/test/fuzz/replay_manifest_seed.yaml";
+  std::ifstream in(path);
+  ASSERT_TRUE(in) << path;
+  std::stringstream text;
+  text << in.rdbuf();
+  auto set = parse_replay_manifest(text.str(), path, "/rec");
+  ASSERT_TRUE(set.ok()) << set.error().message();
+  std::set<FaultKind> kinds;
+  for (const ReplayFault& f : set->faults)
+    kinds.insert(f.kind);
+  EXPECT_EQ(kinds.size(), static_cast<std::size_t>(FaultKind::kPositionJump) + 1);
 }
 
 TEST(ReplayManifest, GivenNoImuThenNoneAndAGiciImuNeedsNoTag) {
