@@ -700,6 +700,7 @@ Result<RunSummary> run(const PosOptions& options) {
   if (rtk) {
     summary.rtk = rtk->counters();
     summary.rtk_graph = rtk->graph().counters();
+    summary.rtk_solve_times = rtk->graph().solve_time_stats();
   }
   if (rtk || ppp) {
     if (!epoch_times.empty()) {

@@ -115,7 +115,8 @@ struct RunSummary {
   // RTK: solver counters, fixed / float epochs and per-epoch wall time of
   // the estimator (RtkSolver::update, including the SPP seed).
   gnss::RtkCounters rtk;
-  graph::GraphCounters rtk_graph;  // the RTK graph's solves (budget stops, solve times)
+  graph::GraphCounters rtk_graph;         // the RTK graph's solves (budget stops, solve times)
+  graph::SolveTimeStats rtk_solve_times;  // their median / p99 / max wall time
   gnss::PppCounters ppp;
   std::string receiver_antenna;  // ppp: the ANTEX entry used ("" none)
   std::uint64_t fixed = 0;
