@@ -116,6 +116,31 @@ SqrtInformation isotropic(double sigma, int n) {
   return w;
 }
 
+// Adds measurement f of epoch k (x: the epoch's block, c: the offset, x_prev:
+// the previous epoch's block) to g; returns the residual's id and its factor.
+Result<ResidualId> add_linear_factor(Graph& g, FactorPool<PseudoMeasurementFactor>& absolutes,
+                                     FactorPool<BetweenFactor>& betweens, const LinearFactor& f,
+                                     BlockId x, BlockId c, BlockId x_prev,
+                                     ceres::CostFunction** factor) {
+  const std::vector<double> z = {f.z.x(), f.z.y(), f.z.z()};
+  if (f.kind == 1 || f.kind == 2) {
+    auto* p = absolutes.acquire();
+    if (p == nullptr)
+      return make_error(Errc::kOverflow, "absolute factors exhausted");
+    GICI_RETURN_IF_ERROR(p->set(BlockKind::kVector, 3, z, isotropic(f.sigma, 3)));
+    *factor = p;
+    const BlockId target = f.kind == 1 ? x : c;
+    return g.add_residual(p, nullptr, {&target, 1}, &absolutes);
+  }
+  auto* b = betweens.acquire();
+  if (b == nullptr)
+    return make_error(Errc::kOverflow, "between factors exhausted");
+  GICI_RETURN_IF_ERROR(b->set(BlockKind::kVector, 3, z, isotropic(f.sigma, 3)));
+  *factor = b;
+  const BlockId pair[2] = {f.kind == 0 ? c : x_prev, x};
+  return g.add_residual(b, nullptr, pair, &betweens);
+}
+
 TEST(GraphMarginalization, GivenLinearRandomWalkWhenWindowSlidesThenEveryEpochEqualsFullBatch) {
   std::mt19937 rng(2024);
   const auto factors = make_linear_factors(rng);
@@ -141,23 +166,10 @@ TEST(GraphMarginalization, GivenLinearRandomWalkWhenWindowSlidesThenEveryEpochEq
     ASSERT_TRUE(x.ok());
     x_blocks[static_cast<std::size_t>(k)] = *x;
     for (; next_factor < factors.size() && factors[next_factor].k == k; ++next_factor) {
-      const auto& f = factors[next_factor];
-      const std::vector<double> z = {f.z.x(), f.z.y(), f.z.z()};
-      Result<ResidualId> added = make_error(Errc::kInternal, "unset");
-      if (f.kind == 1 || f.kind == 2) {
-        auto* p = absolutes.acquire();
-        ASSERT_NE(p, nullptr);
-        ASSERT_TRUE(p->set(BlockKind::kVector, 3, z, isotropic(f.sigma, 3)).ok());
-        const BlockId target = f.kind == 1 ? *x : *c_block;
-        added = g.add_residual(p, nullptr, {&target, 1}, &absolutes);
-      } else {
-        auto* b = betweens.acquire();
-        ASSERT_NE(b, nullptr);
-        ASSERT_TRUE(b->set(BlockKind::kVector, 3, z, isotropic(f.sigma, 3)).ok());
-        const BlockId from = f.kind == 0 ? *c_block : x_blocks[static_cast<std::size_t>(k - 1)];
-        const BlockId pair[2] = {from, *x};
-        added = g.add_residual(b, nullptr, pair, &betweens);
-      }
+      const BlockId prev = k > 0 ? x_blocks[static_cast<std::size_t>(k - 1)] : BlockId{};
+      ceres::CostFunction* factor = nullptr;
+      const Result<ResidualId> added = add_linear_factor(
+          g, absolutes, betweens, factors[next_factor], *x, *c_block, prev, &factor);
       ASSERT_TRUE(added.ok()) << added.error().message();
     }
     const auto report = g.solve();
@@ -386,26 +398,12 @@ TEST(GraphMarginalization,
     ASSERT_TRUE(x.ok());
     x_blocks[static_cast<std::size_t>(k)] = *x;
     for (; next_factor < factors.size() && factors[next_factor].k == k; ++next_factor) {
-      const auto& f = factors[next_factor];
-      const std::vector<double> z = {f.z.x(), f.z.y(), f.z.z()};
-      Result<ResidualId> added = make_error(Errc::kInternal, "unset");
-      if (f.kind == 1 || f.kind == 2) {
-        auto* p = absolutes.acquire();
-        ASSERT_NE(p, nullptr);
-        ASSERT_TRUE(p->set(BlockKind::kVector, 3, z, isotropic(f.sigma, 3)).ok());
-        const BlockId target = f.kind == 1 ? *x : *c_block;
-        added = g.add_residual(p, nullptr, {&target, 1}, &absolutes);
-        placed.push_back({p, f});
-      } else {
-        auto* b = betweens.acquire();
-        ASSERT_NE(b, nullptr);
-        ASSERT_TRUE(b->set(BlockKind::kVector, 3, z, isotropic(f.sigma, 3)).ok());
-        const BlockId from = f.kind == 0 ? *c_block : x_blocks[static_cast<std::size_t>(k - 1)];
-        const BlockId pair[2] = {from, *x};
-        added = g.add_residual(b, nullptr, pair, &betweens);
-        placed.push_back({b, f});
-      }
+      const BlockId prev = k > 0 ? x_blocks[static_cast<std::size_t>(k - 1)] : BlockId{};
+      ceres::CostFunction* factor = nullptr;
+      const Result<ResidualId> added = add_linear_factor(
+          g, absolutes, betweens, factors[next_factor], *x, *c_block, prev, &factor);
       ASSERT_TRUE(added.ok()) << added.error().message();
+      placed.push_back({factor, factors[next_factor]});
     }
     ASSERT_EQ(g.solve().stop, SolveStop::kConverged) << "epoch " << k;
   }
