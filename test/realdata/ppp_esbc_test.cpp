@@ -86,7 +86,10 @@ class PppEsbc : public ::testing::Test {
 
   // galileo: GPS subset + every Galileo satellite, at its centre of mass
   // (the ANTEX subset has no Galileo entry).
-  static PppRun run(bool kinematic, double mask_deg, bool galileo = false) {
+  // solid_tide false: no solid earth tide, the convention of the DERIVED
+  // reference.
+  static PppRun run(bool kinematic, double mask_deg, bool galileo = false,
+                    bool solid_tide = true) {
     PppRun out;
     gnss::PreciseStatesOptions precise;
     if (galileo)
@@ -101,6 +104,7 @@ class PppEsbc : public ::testing::Test {
     gnss::PppConfig config;
     config.kinematic = kinematic;
     config.use_galileo = galileo;
+    config.solid_tide = solid_tide;
     config.elevation_mask_rad = mask_deg * kDegToRad;
     config.arp_enu_m =
         Eigen::Vector3d(station.antenna_delta_hen_m[1], station.antenna_delta_hen_m[2],
@@ -209,6 +213,18 @@ TEST_F(PppEsbc, GivenTheStatic24hDayWhenSolvedThenItAgreesWithRtklibAndTheDerive
     EXPECT_EQ(r.allocations_after_first_hour, 0u);
   }
   EXPECT_EQ(r.counters.no_antenna, 0u);  // the excluded list matches the ANTEX subset
+}
+
+// The DERIVED reference was made without the solid tide; solved the same way,
+// the final static position must be within the 2 cm of it.
+TEST_F(PppEsbc, GivenTheStatic24hDayWithoutTheTideWhenSolvedThenItIsWithinTwoCentimetresOfTheReference) {
+  const PppRun r = run(false, 10.0, false, false);
+  ASSERT_GT(r.enu.size(), 2700u);
+  const Eigen::Vector3d last = r.enu.back();
+  std::printf("static 24 h without the tide: final ENU vs DERIVED %.4f %.4f %.4f m (%.4f m)\n",
+              last.x(), last.y(), last.z(), last.norm());
+  // Measured 1.5 cm (E 1.2, N -0.9, U -0.1 cm).
+  EXPECT_LT(last.norm(), 0.02);
 }
 
 TEST_F(PppEsbc, GivenKinematicAtTenDegreesWhenSolvedThenTheRmsBeatsRtklib) {
