@@ -88,8 +88,7 @@ class PppEsbc : public ::testing::Test {
   // (the ANTEX subset has no Galileo entry).
   // solid_tide false: no solid earth tide, the convention of the DERIVED
   // reference.
-  static PppRun run(bool kinematic, double mask_deg, bool galileo = false,
-                    bool solid_tide = true) {
+  static PppRun run(bool kinematic, double mask_deg, bool galileo = false, bool solid_tide = true) {
     PppRun out;
     gnss::PreciseStatesOptions precise;
     if (galileo)
@@ -217,7 +216,8 @@ TEST_F(PppEsbc, GivenTheStatic24hDayWhenSolvedThenItAgreesWithRtklibAndTheDerive
 
 // The DERIVED reference was made without the solid tide; solved the same way,
 // the final static position must be within the 2 cm of it.
-TEST_F(PppEsbc, GivenTheStatic24hDayWithoutTheTideWhenSolvedThenItIsWithinTwoCentimetresOfTheReference) {
+TEST_F(PppEsbc,
+       GivenTheStatic24hDayWithoutTheTideWhenSolvedThenItIsWithinTwoCentimetresOfTheReference) {
   const PppRun r = run(false, 10.0, false, false);
   ASSERT_GT(r.enu.size(), 2700u);
   const Eigen::Vector3d last = r.enu.back();
