@@ -178,6 +178,21 @@ class PppEsbc : public ::testing::Test {
     return 0.0;
   }
 
+  // Seconds from the first solution to the first epoch from which the
+  // horizontal error stays below `limit` for `hold_s` (negative: never), as
+  // gici-eval's "reached".
+  static double reached_s(const PppRun& r, double limit, double hold_s) {
+    std::size_t run = 0;
+    for (std::size_t i = 0; i < r.enu.size(); ++i) {
+      if (r.enu[i].head<2>().norm() >= limit) {
+        run = i + 1;
+      } else if ((r.time[i] - r.time[run]).to_seconds() >= hold_s) {
+        return (r.time[run] - r.time.front()).to_seconds();
+      }
+    }
+    return -1.0;
+  }
+
   static std::unique_ptr<Products> products_;
 };
 std::unique_ptr<Products> PppEsbc::products_;
@@ -231,10 +246,16 @@ TEST_F(PppEsbc, GivenKinematicAtTenDegreesWhenSolvedThenTheRmsBeatsRtklib) {
   const PppRun r = run(true, 10.0);
   ASSERT_GT(r.enu.size(), 2700u);
   const double rms = rms_3d(r);
-  std::printf("kinematic 10 deg: %zu solutions, 3D RMS %.3f m (RTKLIB 0.58 m)\n", r.enu.size(),
-              rms);
+  const double reached = reached_s(r, 0.10, 600.0);
+  std::printf(
+      "kinematic 10 deg: %zu solutions, 3D RMS %.3f m (RTKLIB 0.58 m); horizontal below 10 cm "
+      "for 10 min from %.0f s\n",
+      r.enu.size(), rms, reached);
   // Measured 0.346 m.
   EXPECT_LT(rms, 0.42);
+  // Measured 3390 s (rnx2rtkp on the same files: 7290 s, tools/bench/ppp-esbc).
+  EXPECT_GE(reached, 0.0);
+  EXPECT_LT(reached, 3600.0);
 }
 
 TEST_F(PppEsbc, GivenKinematicAtFifteenDegreesWhenSolvedThenTheRmsBeatsRtklib) {

@@ -145,6 +145,7 @@ int main(int argc, char** argv) {
   double tolerance_s = 0.001;
   double wrong_fix_m = 0.2;
   double interval_s = 0.0;
+  double hold_s = 600.0;
   app.add_option("solution", solution_path, "solution file (.pos) to evaluate")
       ->required()
       ->type_name("SOLUTION.pos");
@@ -185,6 +186,12 @@ int main(int argc, char** argv) {
                  "expected solution interval, seconds (default: the median spacing)")
       ->type_name("SECONDS")
       ->check(CLI::PositiveNumber);
+  app.add_option("--convergence-hold", hold_s,
+                 "PPP 'reached' figures: the horizontal error must stay below 10 cm / 5 cm for "
+                 "this many SECONDS from the epoch reported")
+      ->type_name("SECONDS")
+      ->default_str("600")
+      ->check(CLI::PositiveNumber);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -221,6 +228,7 @@ int main(int argc, char** argv) {
   options.wrong_fix_threshold_m = wrong_fix_m;
   if (interval_s > 0.0)
     options.interval = gici::Duration::from_seconds(interval_s);
+  options.convergence_hold = gici::Duration::from_seconds(hold_s);
 
   gici::Result<gici::solution::PosFile> solution = gici::solution::read_pos_file(solution_path);
   if (!solution.ok()) {

@@ -233,3 +233,47 @@ TEST(EvalMetrics, GivenDecayingErrorsWhenEvaluatedThenConvergenceIsTheLastCrossi
   EXPECT_FALSE(e->convergence_10cm_s);
   EXPECT_FALSE(e->convergence_5cm_s);
 }
+
+// Reached: horizontal errors at 30 s epochs 0.5 m, then 0.08 m for 5 min,
+// 0.2 m once, 0.06 m for 12 min, then 0.3 m for the last 10 epochs (a weak
+// geometry losing it again): below 10 cm for 10 min first from the epoch
+// after the 0.2 m; below 5 cm never.
+TEST(EvalMetrics, GivenAConvergenceLostAgainWhenEvaluatedThenReachedIsTheFirstHeldRun) {
+  const Eigen::Vector3d truth(3582104.7297, 532590.1589, 5232755.0686);
+  const gici::Geodetic g = gici::ecef_to_geodetic(truth);
+  std::vector<double> north = {0.5};
+  north.insert(north.end(), 10, 0.08);  // 30 .. 300 s: 270 s, too short
+  north.push_back(0.2);                 // 330 s
+  north.insert(north.end(), 24, 0.06);  // 360 .. 1050 s: 690 s
+  north.insert(north.end(), 10, 0.3);   // 1080 .. 1350 s
+  std::vector<NavSolution> sols;
+  const gici::GpsTime t0 = gici::GpsTime::from_ns(1'277'000'000'000'000'000);
+  for (std::size_t i = 0; i < north.size(); ++i) {
+    NavSolution s;
+    s.time = t0 + Duration::from_whole_seconds(static_cast<std::int64_t>(30 * i));
+    s.quality = SolutionQuality::kPpp;
+    s.position_ecef_m = truth + gici::enu_to_ecef_vector(Eigen::Vector3d(0.0, north[i], 0.0), g);
+    sols.push_back(s);
+  }
+  EvalOptions o;
+  o.truth_ecef_m = truth;
+  Result<Evaluation> e = gici::eval::evaluate(sols, o);
+  ASSERT_TRUE(e.ok()) << e.error().message();
+  EXPECT_FALSE(e->convergence_10cm_s);  // the last epoch is above it
+  ASSERT_TRUE(e->reached_10cm_s);
+  EXPECT_DOUBLE_EQ(*e->reached_10cm_s, 360.0);
+  EXPECT_DOUBLE_EQ(e->below_after_reached_10cm, 24.0 / 34.0);
+  EXPECT_FALSE(e->reached_5cm_s);
+  EXPECT_NE(gici::eval::format_table(*e, o, "t").find("reached 10 cm      360.0 s"),
+            std::string::npos);
+  EXPECT_NE(gici::eval::format_json(*e, o, "s", "t").find("\"reached_10cm_s\": 360"),
+            std::string::npos);
+  EXPECT_NE(gici::eval::format_json(*e, o, "s", "t").find("\"reached_5cm_s\": null"),
+            std::string::npos);
+  // A hold of 4 min: the first run (270 s) is long enough.
+  o.convergence_hold = Duration::from_whole_seconds(240);
+  e = gici::eval::evaluate(sols, o);
+  ASSERT_TRUE(e.ok());
+  ASSERT_TRUE(e->reached_10cm_s);
+  EXPECT_DOUBLE_EQ(*e->reached_10cm_s, 30.0);
+}

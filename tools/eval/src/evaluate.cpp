@@ -6,6 +6,9 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <tuple>
+#include <utility>
+#include <vector>
 
 #include "gici/core/geodesy.hpp"
 
@@ -220,6 +223,32 @@ Result<Evaluation> evaluate(std::span<const NavSolution> input, const EvalOption
   };
   e.convergence_10cm_s = converged(0.10);
   e.convergence_5cm_s = converged(0.05);
+  std::vector<std::pair<GpsTime, double>> horizontal;
+  for (const EpochError& x : e.epochs) {
+    if (x.in_statistics)
+      horizontal.emplace_back(x.time, x.enu_m.head<2>().norm());
+  }
+  std::sort(horizontal.begin(), horizontal.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  const auto reached = [&](double limit, double& below_after) -> std::optional<double> {
+    std::size_t run = 0;  // first epoch of the current run below the limit
+    for (std::size_t i = 0; i < horizontal.size(); ++i) {
+      if (horizontal[i].second >= limit) {
+        run = i + 1;
+        continue;
+      }
+      if (horizontal[i].first - horizontal[run].first < options.convergence_hold)
+        continue;
+      std::size_t below = 0;
+      for (std::size_t k = run; k < horizontal.size(); ++k)
+        below += horizontal[k].second < limit ? 1 : 0;
+      below_after = static_cast<double>(below) / static_cast<double>(horizontal.size() - run);
+      return (horizontal[run].first - first).to_seconds();
+    }
+    return std::nullopt;
+  };
+  e.reached_10cm_s = reached(0.10, e.below_after_reached_10cm);
+  e.reached_5cm_s = reached(0.05, e.below_after_reached_5cm);
   return e;
 }
 
@@ -256,6 +285,18 @@ std::string format_table(const Evaluation& e, const EvalOptions& options,
                      *value, label);
     else
       fmt::format_to(out, "convergence {:<5}  none (the last epoch is above it)\n", label);
+  }
+  for (const auto& [label, value, below] :
+       {std::tuple{"10 cm", e.reached_10cm_s, e.below_after_reached_10cm},
+        std::tuple{"5 cm", e.reached_5cm_s, e.below_after_reached_5cm}}) {
+    if (value)
+      fmt::format_to(out,
+                     "reached {:<5}      {:.1f} s (horizontal below {} for {:.0f} s; {:.2f} % of "
+                     "the epochs after it below)\n",
+                     label, *value, label, options.convergence_hold.to_seconds(), 100.0 * below);
+    else
+      fmt::format_to(out, "reached {:<5}      none (never below {} for {:.0f} s)\n", label, label,
+                     options.convergence_hold.to_seconds());
   }
   if (e.reference_mode)
     fmt::format_to(out,
@@ -313,6 +354,15 @@ std::string format_json(const Evaluation& e, const EvalOptions& options,
   fmt::format_to(out, "  \"convergence_10cm_s\": {},\n  \"convergence_5cm_s\": {},\n",
                  e.convergence_10cm_s ? num(*e.convergence_10cm_s) : "null",
                  e.convergence_5cm_s ? num(*e.convergence_5cm_s) : "null");
+  fmt::format_to(out,
+                 "  \"convergence_hold_s\": {},\n  \"reached_10cm_s\": {},\n"
+                 "  \"below_after_reached_10cm\": {},\n  \"reached_5cm_s\": {},\n"
+                 "  \"below_after_reached_5cm\": {},\n",
+                 num(options.convergence_hold.to_seconds()),
+                 e.reached_10cm_s ? num(*e.reached_10cm_s) : "null",
+                 e.reached_10cm_s ? num(e.below_after_reached_10cm) : "null",
+                 e.reached_5cm_s ? num(*e.reached_5cm_s) : "null",
+                 e.reached_5cm_s ? num(e.below_after_reached_5cm) : "null");
   fmt::format_to(out,
                  "  \"matching\": {{\"tolerance_s\": {}, \"matched\": {}, "
                  "\"unmatched_solutions\": {}, \"reference_epochs_in_window\": {}, "

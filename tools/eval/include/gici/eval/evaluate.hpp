@@ -25,6 +25,12 @@
 //   of the window to the first epoch after which the horizontal error of
 //   every error-figure epoch stays below the limit to the end (0 when it
 //   never exceeds it; none when the last epoch exceeds it).
+// - Reached (PPP, the usual "converged" of the PPP literature): for 0.10 m
+//   and 0.05 m, the time from the first epoch of the window to the first
+//   error-figure epoch from which the horizontal error stays below the limit
+//   for at least convergence_hold (10 min by default: 20 epochs at 30 s);
+//   with it, the share of the error-figure epochs from there to the end that
+//   are below the limit (a weak geometry later in the day may lose it again).
 #pragma once
 
 #include <Eigen/Core>
@@ -49,6 +55,7 @@ struct EvalOptions {
   Duration match_tolerance = Duration::from_ms(1);
   double wrong_fix_threshold_m = 0.2;
   std::optional<Duration> interval;  // expected spacing; the median spacing when unset
+  Duration convergence_hold = Duration::from_whole_seconds(600);
 };
 
 struct EpochError {
@@ -78,6 +85,10 @@ struct Evaluation {
   std::optional<double> time_to_first_fix_s;
   std::optional<double> convergence_10cm_s;
   std::optional<double> convergence_5cm_s;
+  std::optional<double> reached_10cm_s;
+  std::optional<double> reached_5cm_s;
+  double below_after_reached_10cm = 0;  // share of the epochs from reached_10cm_s on
+  double below_after_reached_5cm = 0;
   std::size_t wrong_fixes = 0;
   bool reference_mode = false;
   std::size_t matched = 0;
