@@ -27,6 +27,12 @@ gici_room_tests(hal DEPS gici_hal gici_hal_linux gici_alloc_counter)
 gici_room_tests(host DEPS gici_sim gici_scenario gici_alloc_counter)
 gici_room_tests(drivers DEPS gici_drivers gici_sim gici_hal_linux gici_alloc_counter)
 gici_room_tests(estimator DEPS gici_estimator gici_sim gici_alloc_counter gici_geographiclib)
+if(TARGET gici_estimator_tests)
+  # The visual frontend's tests make and read images with OpenCV.
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc videoio)
+  target_link_libraries(gici_estimator_tests PRIVATE ${OpenCV_LIBS})
+  target_include_directories(gici_estimator_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+endif()
 gici_room_tests(firmware DEPS gici_firmware gici_sim gici_replay gici_alloc_counter)
 gici_room_tests(tools DEPS gici_eval gici_drivers_solution gici_tool_convert gici_drivers_rinex
                             gici_tool_pos gici_scenario)

@@ -16,3 +16,8 @@ gici_target_flags(gici_pps_clock)
 
 # The IMU-rate export benchmark runs the firmware's ExportStage.
 target_link_libraries(gici_export_bench PRIVATE gici_firmware)
+
+# The visual frontend benchmark reads its frames with OpenCV.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc videoio)
+target_link_libraries(gici_vision_frontend_bench PRIVATE ${OpenCV_LIBS})
+target_include_directories(gici_vision_frontend_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
