@@ -153,27 +153,36 @@ TEST(VisualFrontend, GivenASubPixelShiftWhenTrackedThenEveryFeatureMovesByIt) {
   double sum = 0.0;
   double worst = 0.0;
   int matched = 0;
+  int compared = 0;
   for (const Feature& f : f1->features) {
     if (f.is_new)
       continue;
     for (const Feature& g : first) {
       if (g.id != f.id)
         continue;
+      EXPECT_EQ(f.track_length, 2u);
+      ++matched;
+      // Within 15 px of the border the KLT window sees the warp's reflected
+      // band, which is no shift of the scene: no truth there.
+      if (!camera752().inside(g.pixel.cast<double>(), 15.0))
+        continue;
       const double e =
           std::hypot(f.pixel.x() - (g.pixel.x() + dx), f.pixel.y() - (g.pixel.y() + dy));
       sum += e;
       worst = std::max(worst, e);
-      ++matched;
-      EXPECT_EQ(f.track_length, 2u);
+      ++compared;
     }
   }
-  std::printf("shift: %d of 150 tracked, mean error %.4f px, max %.4f px, %d RANSAC outliers\n",
-              matched, sum / matched, worst, f1->counts.ransac_outliers);
+  std::printf(
+      "shift: %d of 150 tracked; %d away from the border: mean error %.4f px, max %.4f px; %d "
+      "RANSAC outliers\n",
+      matched, compared, sum / compared, worst, f1->counts.ransac_outliers);
   EXPECT_GE(matched, 140);
+  ASSERT_GE(compared, 100);
   // The truth is exact but the shifted image is a bilinear interpolation,
   // which blurs the corners by up to a tenth of a pixel on its own.
-  EXPECT_LT(sum / matched, 0.05);
-  EXPECT_LT(worst, 0.35);
+  EXPECT_LT(sum / compared, 0.05);
+  EXPECT_LT(worst, 0.25);
   EXPECT_LE(f1->counts.ransac_outliers, 2);
 }
 
