@@ -30,6 +30,9 @@ threads:                 # one entry per thread: priority (SCHED_FIFO 1..99, 0 =
   imu: {priority: 65, cpu: -1}
 realtime:
   mlockall: false        # lock all memory at start-up
+camera:
+  frontend: true         # visual frontend on each camera frame (false: the frames are only checked)
+  max_features: 150      # features tracked (8..2000)
 logging:
   level: info            # trace | debug | info | warn | error | off
   async_queue: 8192      # messages; power of two, 16..1048576
@@ -100,6 +103,12 @@ void describe(config::Visitor& v, RealtimeConfig& c) {
   v.field("mlockall", c.mlockall);
 }
 
+void describe(config::Visitor& v, CameraConfig& c) {
+  v.field("frontend", c.frontend);
+  v.field("max_features", c.max_features,
+          config::range(CameraConfig::kMinFeatures, CameraConfig::kMaxFeatures));
+}
+
 void describe(config::Visitor& v, FirmwareConfig& c) {
   v.field("hal", c.hal, kHalBackendNames);
   v.section("replay", c.replay);
@@ -107,6 +116,7 @@ void describe(config::Visitor& v, FirmwareConfig& c) {
   v.section("rings", c.rings);
   v.section("threads", c.threads);
   v.section("realtime", c.realtime);
+  v.section("camera", c.camera);
   v.section("logging", c.logging);
 }
 

@@ -1,9 +1,12 @@
 #include "gici/fw/camera_pipeline.hpp"
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <utility>
 
+#include "gici/core/logging.hpp"
 #include "gici/hal/board.hpp"
 #include "gici/sim/sim_backend.hpp"
 
@@ -64,6 +67,12 @@ Result<std::unique_ptr<CameraPipeline>> CameraPipeline::create(sim::SimBackend& 
   // instead); in real time it takes the newest of a backlog of two.
   p->sink_ = std::make_unique<CameraFrameSink>(*p->ring_, *p->camera_, p->released_,
                                                options.lossless ? options.ring_frames : 2);
+  if (options.frontend) {
+    auto fe = vision::VisualFrontend::create(options.camera_model, options.frontend_config);
+    if (!fe.ok())
+      return fe.error().with_context("camera");
+    p->frontend_ = std::move(*fe);
+  }
   p->frames_.reserve(options.trigger_ns.size());
   p->options_ = std::move(options);
   return p;
@@ -105,8 +114,11 @@ void CameraPipeline::frontend_loop() {
       } else {
         ++mid_errors_;
       }
+      CameraFrameRecord record{frame.sequence, frame.exposure_mid_ns, mean};
+      if (frontend_)
+        track(frame, record);
       if (frames_.size() < frames_.capacity())
-        frames_.push_back({frame.sequence, frame.exposure_mid_ns, mean});
+        frames_.push_back(record);
       intensity_sum_ += mean;
       (void)sink_->release(frame);
       continue;
@@ -117,6 +129,25 @@ void CameraPipeline::frontend_loop() {
     }
     data_ready_.wait(ticket);
   }
+}
+
+void CameraPipeline::track(const CameraFrame& frame, CameraFrameRecord& record) {
+  const hal::FrameView& v = frame.view;
+  const vision::ImageView image{v.pixels.data(), v.width_px, v.height_px, v.stride_bytes};
+  const auto start = std::chrono::steady_clock::now();
+  auto f = frontend_->track(image, static_cast<double>(frame.exposure_mid_ns) * 1e-9,
+                            vision::FrameMotion{});
+  const auto end = std::chrono::steady_clock::now();
+  record.track_ms = std::chrono::duration<float, std::milli>(end - start).count();
+  if (!f.ok()) {
+    ++frontend_errors_;
+    GICI_LOG_WARN("camera: {}", f.error().message());
+    return;
+  }
+  record.features = f->num_features;
+  record.tracked = f->counts.tracked;
+  record.keyframe = f->keyframe;
+  features_sum_ += static_cast<double>(f->num_features);
 }
 
 void CameraPipeline::stop() {
@@ -159,6 +190,26 @@ CameraReport CameraPipeline::report() const {
   c.ring_high_water = ring_->high_water();
   c.mean_intensity = c.sink.taken > 0 ? intensity_sum_ / static_cast<double>(c.sink.taken) : 0.0;
   c.mid_errors = mid_errors_;
+  if (frontend_) {
+    const vision::FrontendTotals& totals = frontend_->totals();
+    c.frontend = true;
+    c.frontend_frames = totals.frames;
+    c.frontend_errors = frontend_errors_;
+    c.keyframes = totals.keyframes;
+    c.mean_features = totals.frames > 0 ? features_sum_ / static_cast<double>(totals.frames) : 0.0;
+    c.inlier_ratio = totals.inlier_ratio();
+    c.mean_track_length = totals.mean_track_length();
+    std::vector<float> ms;
+    ms.reserve(frames_.size());
+    for (const CameraFrameRecord& f : frames_)
+      ms.push_back(f.track_ms);
+    if (!ms.empty()) {
+      std::sort(ms.begin(), ms.end());
+      c.track_ms_median = ms[ms.size() / 2];
+      c.track_ms_p99 = ms[std::min(ms.size() - 1, ms.size() * 99 / 100)];
+      c.track_ms_max = ms.back();
+    }
+  }
   return c;
 }
 
@@ -182,6 +233,15 @@ std::string format_camera_report(const CameraReport& c) {
       "reads, {} faults\n",
       c.ring_capacity, c.ring_pushed, c.ring_high_water, c.ring_overflow, c.driver_state,
       c.driver.verify_reads, c.driver.faulty_checks);
+  if (c.frontend)
+    out += fmt::format(
+        "camera frontend: {} frames tracked ({} refused), {:.1f} features per frame, {} "
+        "keyframes, RANSAC inlier ratio {:.3f}, finished tracks {:.1f} frames long; {:.2f} ms "
+        "per frame (median), p99 {:.2f} ms, max {:.2f} ms\n",
+        c.frontend_frames, c.frontend_errors, c.mean_features, c.keyframes, c.inlier_ratio,
+        c.mean_track_length, c.track_ms_median, c.track_ms_p99, c.track_ms_max);
+  else
+    out += "camera frontend: off (camera.frontend: false)\n";
   return out;
 }
 

@@ -611,6 +611,8 @@ Status Firmware::open_camera(sim::SimBackend& backend, const replay::ReplaySet& 
   o.source = set.camera;
   o.exposure_ms = set.camera_exposure_ms;
   o.pattern_seed = set.camera_seed;
+  o.frontend = config_.camera.frontend;
+  o.frontend_config.max_features = config_.camera.max_features;
   o.trigger_ns.reserve(schedule->exposure_start.size());
   for (const GpsTime& t : schedule->exposure_start)
     o.trigger_ns.push_back(t.ns() + offset_ns);

@@ -74,9 +74,13 @@ fs::path variant(const std::string& name, bool camera, const std::string& faults
   return d;
 }
 
+// The visual frontend is off here: these tests are about the camera stage
+// (triggers, stamps, drops) over the 220 s drive, which the frontend would
+// make several times slower; the 60 s drive below runs it.
 FirmwareConfig folder_config(const fs::path& dir) {
   FirmwareConfig cfg;
   cfg.replay.path = dir.string();
+  cfg.camera.frontend = false;
   cfg.threads.receiver.priority = 0;  // tests run with normal scheduling
   cfg.threads.estimator.priority = 0;
   cfg.threads.exporter.priority = 0;
@@ -301,6 +305,7 @@ TEST(FirmwareCamera,
             0);
   FirmwareConfig cfg = folder_config(out);
   cfg.replay.imu_watermark_ms = 5;
+  cfg.camera.frontend = true;
   const CameraRun r = run_to_end(cfg);
   const FirmwareReport& rep = r.report;
   ASSERT_TRUE(rep.imu.present);
@@ -330,6 +335,23 @@ TEST(FirmwareCamera,
   EXPECT_NEAR(static_cast<double>(in_window), static_cast<double>(rep.replay.imu_records), 2.0);
   EXPECT_EQ(rep.camera.sink.taken, rep.camera.scheduled);
   EXPECT_GE(rep.replay.epochs, 10u * 55u);
+  // The visual frontend on every frame: the simulated MT9V034 renders a
+  // checkerboard of 32 px squares moving (4, 1) px per frame (pattern seed
+  // 3), corners everywhere. Measured: 150 features per frame, inlier ratio
+  // 1.000, finished tracks 45.5 frames long.
+  const CameraReport& c = rep.camera;
+  ASSERT_TRUE(c.frontend);
+  EXPECT_EQ(c.frontend_frames, c.sink.taken);
+  EXPECT_EQ(c.frontend_errors, 0u);
+  std::printf("%s", format_camera_report(c).c_str());
+  EXPECT_GE(c.mean_features, 100.0);
+  EXPECT_GT(c.inlier_ratio, 0.95);
+  EXPECT_GT(c.keyframes, 0u);
+  ASSERT_EQ(r.frames.size(), c.sink.taken);
+  std::uint64_t tracked = 0;
+  for (std::size_t k = 1; k < r.frames.size(); ++k)
+    tracked += static_cast<std::uint64_t>(r.frames[k].tracked);
+  EXPECT_GT(static_cast<double>(tracked) / static_cast<double>(r.frames.size() - 1), 90.0);
 }
 
 }  // namespace

@@ -87,6 +87,16 @@ struct RealtimeConfig {
   bool operator==(const RealtimeConfig&) const = default;
 };
 
+// The camera's frontend thread: the visual frontend (estimator/vision) on
+// every frame it takes, or only the frame checks and counts.
+struct CameraConfig {
+  static constexpr int kMinFeatures = 8;
+  static constexpr int kMaxFeatures = 2000;
+  bool frontend = true;
+  int max_features = 150;
+  bool operator==(const CameraConfig&) const = default;
+};
+
 struct FirmwareConfig {
   HalBackend hal = HalBackend::kSim;
   ReplayConfig replay;
@@ -94,6 +104,7 @@ struct FirmwareConfig {
   RingsConfig rings;
   ThreadsConfig threads;
   RealtimeConfig realtime;
+  CameraConfig camera;
   LoggingConfig logging;
 
   bool operator==(const FirmwareConfig&) const = default;
@@ -107,6 +118,7 @@ void describe(config::Visitor& v, RingsConfig& c);
 void describe(config::Visitor& v, ThreadConfig& c);
 void describe(config::Visitor& v, ThreadsConfig& c);
 void describe(config::Visitor& v, RealtimeConfig& c);
+void describe(config::Visitor& v, CameraConfig& c);
 void describe(config::Visitor& v, FirmwareConfig& c);
 
 // The compiled-in defaults as YAML text; equal to FirmwareConfig{} when loaded.

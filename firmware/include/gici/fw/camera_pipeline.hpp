@@ -7,9 +7,10 @@
 //                     time -> CameraRing (SPSC); the driver's health check
 //                     after each frame
 //   frontend thread:  CameraFrameSink: takes each frame, records its
-//                     exposure-mid time and the mean of its pixels, releases
-//                     it. This is where the visual frontend will take the
-//                     frames; today it only checks and counts them.
+//                     exposure-mid time and the mean of its pixels, runs the
+//                     visual frontend (estimator/vision frontend.hpp) on it
+//                     (camera.frontend; without the IMU rotation yet), times
+//                     that call (steady clock), releases the frame.
 //
 // Drops by cause: lost on the link (the camera_drop fault; the reader sees
 // the sequence gap), no free capture buffer (real time only; a lossless
@@ -28,6 +29,7 @@
 
 #include "gici/core/result.hpp"
 #include "gici/core/wake_signal.hpp"
+#include "gici/estimator/vision/frontend.hpp"
 #include "gici/fw/camera_stage.hpp"
 #include "gici/fw/threads.hpp"
 #include "gici/mt9v034/mt9v034.hpp"
@@ -58,6 +60,17 @@ struct CameraReport {
   std::size_t ring_high_water = 0;
   double mean_intensity = 0.0;   // over the frames taken, of each frame's pixel mean
   std::uint64_t mid_errors = 0;  // exposure-mid not at trigger + exposure / 2
+  // The visual frontend (camera.frontend).
+  bool frontend = false;
+  std::uint64_t frontend_frames = 0;  // frames tracked
+  std::uint64_t frontend_errors = 0;  // frames the frontend refused (logged)
+  std::uint64_t keyframes = 0;
+  double mean_features = 0.0;  // per frame tracked
+  double inlier_ratio = 0.0;
+  double mean_track_length = 0.0;  // finished tracks, frames
+  double track_ms_median = 0.0;    // wall time of one frame's track()
+  double track_ms_p99 = 0.0;
+  double track_ms_max = 0.0;
 };
 
 // What the frontend recorded of one frame.
@@ -65,6 +78,10 @@ struct CameraFrameRecord {
   std::uint64_t sequence = 0;
   std::int64_t exposure_mid_ns = 0;
   double mean_intensity = 0.0;
+  int features = 0;  // the visual frontend's (0 without it)
+  int tracked = 0;   // of them carried over from the previous frame
+  bool keyframe = false;
+  float track_ms = 0.0f;  // wall time of the frontend's call
 };
 
 class CameraPipeline {
@@ -79,6 +96,9 @@ class CameraPipeline {
     sim::SimTriggeredCamera::Bound bound;  // lossless replay: waits held to the other inputs
     std::function<void()> wake;
     std::size_t ring_frames = 8;
+    bool frontend = true;  // camera.frontend
+    vision::FrontendConfig frontend_config;
+    vision::PinholeRadtan camera_model;  // the MT9V034 behind its lens
   };
   // Adds the sensor model to `backend` ("camera_i2c", "camera"), brings the
   // driver up (on the calling thread: nothing else moves the clock yet).
@@ -98,6 +118,7 @@ class CameraPipeline {
  private:
   CameraPipeline() = default;
   void frontend_loop();
+  void track(const CameraFrame& frame, CameraFrameRecord& record);
 
   Options options_;
   std::shared_ptr<sim::SimMt9v034> model_;
@@ -110,9 +131,12 @@ class CameraPipeline {
   WakeSignal released_;
   std::unique_ptr<CameraReader> reader_;
   std::unique_ptr<CameraFrameSink> sink_;
+  std::unique_ptr<vision::VisualFrontend> frontend_;
   std::atomic<bool> reader_done_{false};
   std::vector<CameraFrameRecord> frames_;
   double intensity_sum_ = 0.0;
+  double features_sum_ = 0.0;
+  std::uint64_t frontend_errors_ = 0;
   std::uint64_t mid_errors_ = 0;
   std::int64_t expected_offset_ns_ = 0;  // exposure_ns / 2
   std::size_t next_expected_ = 0;
