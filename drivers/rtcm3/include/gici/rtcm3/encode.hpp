@@ -18,6 +18,7 @@
 #include "gici/core/result.hpp"
 #include "gici/rtcm3/framer.hpp"
 #include "gici/rtcm3/messages.hpp"
+#include "gici/rtcm3/ssr.hpp"
 
 namespace gici::rtcm3 {
 
@@ -44,6 +45,19 @@ Status encode_station_arp(const StationArp& arp, EncodedMessage& out) noexcept;
 Status encode_kepler_ephemeris(const KeplerEphemeris& eph, std::uint16_t message_number,
                                EncodedMessage& out) noexcept;
 Status encode_glonass_ephemeris(const GlonassEphemeris& eph, EncodedMessage& out) noexcept;
+
+// One SSR message (ssr.hpp): header.message_number 1057-1068 / 1240-1263,
+// or 4076 with header.igs_message_number; header.kind and header.system must
+// be those of the number, every satellite of that system. Written from the
+// header: the epoch (header.epoch, not epoch_s: GPS time of week, GLONASS
+// time of day, BDT time of week, whole seconds), the update interval
+// (update_interval_s, one of DF391's values), the flags, IOD SSR, provider
+// and solution; per satellite the fields of the kind at the resolutions
+// decode_ssr() reads (orbit 0.1/0.4/0.4 mm and 0.001/0.004/0.004 mm/s, clock
+// 0.1 mm, 0.001 mm/s, 0.00002 mm/s^2, code bias 0.01 m). A value outside its
+// field, a code without an SSR signal identifier or a satellite ID outside
+// the field is kOutOfRange naming the field.
+Status encode_ssr(const SsrMessage& message, EncodedMessage& out) noexcept;
 
 class MsmSink {
  public:
