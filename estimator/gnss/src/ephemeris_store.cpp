@@ -179,6 +179,28 @@ const KeplerEphemeris* EphemerisStore::select_kepler(SatId sat, GpsTime t,
   return nearest(first, count, t, validity, [](const KeplerEphemeris&) { return true; });
 }
 
+const KeplerEphemeris* EphemerisStore::select_kepler_iod(SatId sat, int iod, GpsTime t,
+                                                         GalileoNav galileo) const noexcept {
+  const int index = sat_index(sat);
+  if (index < 0)
+    return nullptr;
+  const std::size_t at = static_cast<std::size_t>(index);
+  const KeplerEphemeris* first = kepler_.items.data() + at * per_satellite_;
+  const std::size_t count = kepler_.used[at];
+  const double validity = ephemeris_validity_s(sat.system);
+  const auto same_issue = [iod](const KeplerEphemeris& e) { return e.iode == iod; };
+  if (sat.system == GnssSystem::kGalileo) {
+    const NavSource wanted =
+        galileo == GalileoNav::kInav ? NavSource::kGalileoInav : NavSource::kGalileoFnav;
+    const KeplerEphemeris* preferred =
+        nearest(first, count, t, validity,
+                [&](const KeplerEphemeris& e) { return same_issue(e) && e.source == wanted; });
+    if (preferred != nullptr)
+      return preferred;
+  }
+  return nearest(first, count, t, validity, same_issue);
+}
+
 const GlonassEphemeris* EphemerisStore::select_glonass(SatId sat, GpsTime t) const noexcept {
   const int index = sat_index(sat);
   if (index < 0 || sat.system != GnssSystem::kGlonass)

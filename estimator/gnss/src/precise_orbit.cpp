@@ -101,9 +101,18 @@ Result<SatState> PreciseStates::centre_of_mass_state(SatId sat, GpsTime t) const
 Result<Eigen::Vector3d> PreciseStates::antenna_offset_ecef_m(SatId sat, GpsTime t,
                                                              const Eigen::Vector3d& com_ecef_m,
                                                              int band1, int band2) const noexcept {
-  const Antenna* antenna = antennas_ != nullptr ? antennas_->satellite(sat, t) : nullptr;
+  return satellite_antenna_offset_ecef_m(antennas_, options_.missing_antenna, sat, t, com_ecef_m,
+                                         band1, band2);
+}
+
+Result<Eigen::Vector3d> satellite_antenna_offset_ecef_m(const AntennaSet* antennas,
+                                                        MissingAntenna missing, SatId sat,
+                                                        GpsTime t,
+                                                        const Eigen::Vector3d& com_ecef_m,
+                                                        int band1, int band2) noexcept {
+  const Antenna* antenna = antennas != nullptr ? antennas->satellite(sat, t) : nullptr;
   if (antenna == nullptr) {
-    if (options_.missing_antenna == MissingAntenna::kNoOffset)
+    if (missing == MissingAntenna::kNoOffset)
       return Eigen::Vector3d(Eigen::Vector3d::Zero());
     return make_error(Errc::kNotFound, "{}: no satellite antenna in the ANTEX set", sat);
   }

@@ -59,6 +59,13 @@ class EphemerisStore {
   // nullptr when the satellite has no usable ephemeris at t (kNotFound).
   [[nodiscard]] const KeplerEphemeris* select_kepler(
       SatId sat, GpsTime t, GalileoNav galileo = GalileoNav::kInav) const noexcept;
+  // The ephemeris a correction refers to by its issue of data: among the
+  // healthy Kepler ephemerides of the satellite whose `iode` (GPS/QZSS IODE,
+  // Galileo IODnav, BeiDou AODE) equals iod and whose reference time is
+  // within the validity window of t, the nearest (Galileo: the wanted
+  // source first, as select_kepler()). nullptr when none matches.
+  [[nodiscard]] const KeplerEphemeris* select_kepler_iod(
+      SatId sat, int iod, GpsTime t, GalileoNav galileo = GalileoNav::kInav) const noexcept;
   [[nodiscard]] const GlonassEphemeris* select_glonass(SatId sat, GpsTime t) const noexcept;
   [[nodiscard]] const SbasEphemeris* select_sbas(SatId sat, GpsTime t) const noexcept;
 

@@ -62,6 +62,16 @@ enum class MissingAntenna : std::uint8_t {
   kNoOffset,  // it keeps its centre-of-mass position
 };
 
+// Offset antenna phase centre - centre of mass (ECEF, m) at t of the
+// satellite at com_ecef_m from its entry in `antennas` (may be null), for
+// band1 alone (band2 == 0) or the ionosphere-free pair, in the nominal yaw
+// attitude (above); a satellite without an entry follows `missing`.
+Result<Eigen::Vector3d> satellite_antenna_offset_ecef_m(const AntennaSet* antennas,
+                                                        MissingAntenna missing, SatId sat,
+                                                        GpsTime t,
+                                                        const Eigen::Vector3d& com_ecef_m,
+                                                        int band1, int band2) noexcept;
+
 struct PreciseStatesOptions {
   MissingAntenna missing_antenna = MissingAntenna::kReject;
   // Orbit and clock variance reported with each state (m^2): 0.1 m, far
