@@ -380,6 +380,11 @@ int main(int argc, char** argv) {
                "ppp, ppp-tc: no solid earth tide correction (for data without it: gici-sim)");
   app.add_flag("--no-windup", args.no_windup,
                "ppp, ppp-tc: no phase wind-up correction (for data without it: gici-sim)");
+  app.add_flag("--ppp-ar", args.ppp_ar,
+               "ppp, ppp-tc: integer ambiguity resolution (between-satellite wide lane, then L1; "
+               "fixed epochs Q=1). Only for phase without satellite phase biases, e.g. gici-sim "
+               "data with its own products; with ordinary IGS clocks (no phase biases) the "
+               "ambiguities are not integers and it must stay off");
   app.add_option("--missing-sat-antenna", args.missing_sat_antenna,
                  "With --sp3, a satellite without an ANTEX entry: reject (not used) or com "
                  "(used at its centre of mass)")

@@ -46,6 +46,7 @@ void describe(config::Visitor& v, PosArgs& a) {
   v.field("missing-sat-antenna", a.missing_sat_antenna);
   v.field("no-solid-tide", a.no_solid_tide);
   v.field("no-windup", a.no_windup);
+  v.field("ppp-ar", a.ppp_ar);
   v.field("output", a.output);
   v.field("output-format", a.output_format);
   v.field("quiet", a.quiet);
@@ -160,6 +161,7 @@ Result<PosOptions> to_options(const PosArgs& a) {
   o.ppp.kinematic = !a.static_rover;
   o.ppp.solid_tide = !a.no_solid_tide;
   o.ppp.windup = !a.no_windup;
+  o.ppp.ambiguity_resolution = a.ppp_ar;
   for (const std::string& item : split_list(a.exclude)) {
     auto sat = parse_sat_id(item);
     if (!sat.ok())

@@ -21,6 +21,7 @@
 //   missing-sat-antenna: reject  # --missing-sat-antenna reject | com
 //   no-solid-tide: false      # --no-solid-tide (ppp, ppp-tc: data without the tides)
 //   no-windup: false          # --no-windup (ppp, ppp-tc: data without the phase wind-up)
+//   ppp-ar: false             # --ppp-ar (ppp, ppp-tc: phase without satellite phase biases)
 //   output: out.pos           # -o / --output
 //   output-format: pos        # --output-format pos | nmea | tum
 //   quiet: false              # -q / --quiet
@@ -60,6 +61,7 @@ struct PosArgs {
   std::string missing_sat_antenna = "reject";
   bool no_solid_tide = false;
   bool no_windup = false;
+  bool ppp_ar = false;
   std::string output;
   std::string output_format = "pos";
   bool quiet = false;

@@ -650,11 +650,15 @@ Result<RunSummary> run(const PosOptions& options) {
       }
       NavSolution out;
       out.time = r->time;
-      out.quality = SolutionQuality::kPpp;
+      out.quality =
+          r->status == gnss::PppStatus::kFixed ? SolutionQuality::kFix : SolutionQuality::kPpp;
       out.position_ecef_m = r->position_ecef_m;
       out.position_cov_ecef_m2 = r->position_cov_ecef_m2;
       out.num_satellites = r->num_satellites;
-      ++summary.floated;
+      if (r->status == gnss::PppStatus::kFixed)
+        ++summary.fixed;
+      else
+        ++summary.floated;
       GICI_RETURN_IF_ERROR((*writer)->write(out, 0.0));
       ++summary.solutions;
       if (options.progress && Clock::now() - last_progress > std::chrono::milliseconds(100)) {
@@ -791,6 +795,12 @@ std::string format_summary(const RunSummary& s, const PosOptions& options) {
     out += fmt::format(
         "  ppp: outliers code {} phase {}; slip resets {}, gap resets {}, ambiguities added {}\n",
         c.code_outliers, c.phase_outliers, c.slip_resets, c.gap_resets, c.ambiguities_added);
+    if (options.ppp.ambiguity_resolution)
+      out += fmt::format(
+          "  ppp-ar: fixed {} of {} solved epochs; attempts {}, wide lane not validated {}, L1 "
+          "not validated {}, refused by the position guard {}, too few SDs {}\n",
+          c.ar_fixed, c.solved, c.ar_attempts, c.ar_wide_refused, c.ar_ratio_refused,
+          c.ar_guard_refused, c.ar_too_few);
     out +=
         fmt::format("  ppp: filter time per epoch median {:.3f} ms, p99 {:.3f} ms, max {:.3f} ms\n",
                     1e3 * s.epoch_median_s, 1e3 * s.epoch_p99_s, 1e3 * s.epoch_max_s);

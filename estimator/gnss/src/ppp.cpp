@@ -4,12 +4,15 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <span>
 
 #include "gici/core/constants.hpp"
 #include "gici/core/geodesy.hpp"
 #include "gici/estimator/gnss/atmosphere.hpp"
 #include "gici/estimator/gnss/cycle_slip.hpp"
 #include "gici/estimator/gnss/ppp_models.hpp"
+#include "gici/estimator/gnss/wide_lane.hpp"
 
 namespace gici::gnss {
 namespace {
@@ -83,6 +86,41 @@ struct Measurement {
 
 constexpr int kMaxMeasurements = 4 * kPppMaxSatellites;
 
+// Ambiguity resolution: the vector [p (3), wide lanes (n), first-frequency
+// SDs (n)], each entry a combination of at most four filter states.
+// The satellite code biases c gd_f of the two signals relative to the clock's
+// reference (broadcast TGD/BGD; 0 when the source has none).
+std::array<double, 2> satellite_code_biases_m(const PreciseStates& states, SatId sat, GpsTime t,
+                                              double pseudorange_m, int band1, int band2) noexcept {
+  const Reception rx{t, pseudorange_m};
+  std::array<SatState, 1> st{};
+  StateRequest req;
+  req.sat = sat;
+  req.receptions = std::span<const Reception>(&rx, 1);
+  req.band1 = band1;
+  req.band2 = band2;
+  req.galileo = GalileoNav::kFnav;  // E1/E5a
+  StateResult res;
+  res.states = std::span<SatState>(st);
+  if (!states.states(req, res).ok())
+    return {0.0, 0.0};
+  return {kSpeedOfLight_m_s * res.group_delay1_s, kSpeedOfLight_m_s * res.group_delay2_s};
+}
+
+constexpr int kArMaxDim = 3 + 2 * kMaxAmbiguities;
+static_assert(kArMaxDim <= kMaxCascadeDim);
+struct ArRow {
+  std::array<int, 4> index{};
+  std::array<double, 4> coef{};
+  double offset = 0.0;  // known bias (cycles) taken off
+  int n = 0;
+  void add(int i, double c) noexcept {
+    index[static_cast<std::size_t>(n)] = i;
+    coef[static_cast<std::size_t>(n)] = c;
+    ++n;
+  }
+};
+
 }  // namespace
 
 PppModelRow ppp_observation_model(const PppModelInput& in) noexcept {
@@ -129,6 +167,28 @@ struct PppSolver::Impl {
   int ins_rejected = 0;     // consecutive epochs screened out against the prediction
   GpsTime last_time{};
   bool have_solution = false;
+  // Ambiguity resolution: the epoch's satellites, their elevations and
+  // wavelengths, and the work space (sized at construction).
+  std::array<bool, kPppMaxSatellites> in_epoch{};
+  std::array<double, kPppMaxSatellites> elevation{};
+  std::array<std::array<double, 2>, kPppMaxSatellites> wavelength{};
+  std::array<std::array<double, 2>, kPppMaxSatellites> code_bias_m{};
+  std::unique_ptr<AmbiguityResolver> wide_resolver;
+  std::unique_ptr<AmbiguityResolver> resolver;
+  std::unique_ptr<GaussianConditioner> conditioner;
+  std::array<ArRow, kArMaxDim> rows{};
+  std::array<int, kMaxAmbiguities> sd_sat{};
+  std::array<int, kMaxAmbiguities> sd_ref{};
+  std::array<int, kMaxAmbiguities> sd_of{};  // second stage entry -> SD
+  std::array<int, kMaxAmbiguities> fix_index{};
+  std::array<double, kMaxAmbiguities> fix_value{};
+  std::array<double, kMaxAmbiguities> wide_value{};
+  std::array<bool, kMaxAmbiguities> wide_fixed{};
+  std::array<double, kMaxAmbiguities> a{};
+  std::array<double, kMaxAmbiguities> priority{};
+  std::vector<double> q;   // kMaxAmbiguities^2, row-major
+  std::vector<double> jx;  // kArMaxDim
+  std::vector<double> jp;  // kArMaxDim^2, row-major
 
   void deactivate(int i) {
     p.row(i).setZero();
@@ -197,6 +257,14 @@ PppSolver::PppSolver(const PppConfig& config, const PreciseStates& states)
   // tests and the LLI remain).
   slip.doppler_tol_cycles = 1e12;
   impl_->slips = std::make_unique<CycleSlipDetector>(slip);
+  if (config.ambiguity_resolution) {
+    impl_->wide_resolver = std::make_unique<AmbiguityResolver>(config.wide_lane_ar);
+    impl_->resolver = std::make_unique<AmbiguityResolver>(config.ar);
+    impl_->conditioner = std::make_unique<GaussianConditioner>();
+    impl_->q.assign(static_cast<std::size_t>(kMaxAmbiguities) * kMaxAmbiguities, 0.0);
+    impl_->jx.assign(kArMaxDim, 0.0);
+    impl_->jp.assign(static_cast<std::size_t>(kArMaxDim) * kArMaxDim, 0.0);
+  }
 }
 
 PppSolver::~PppSolver() = default;
@@ -209,6 +277,13 @@ Result<std::unique_ptr<PppSolver>> PppSolver::create(const PppConfig& config,
     return make_error(Errc::kInvalidArgument, "ppp: code and phase sigmas must be positive");
   if (!(config.max_gap_s > 0.0))
     return make_error(Errc::kInvalidArgument, "ppp: max_gap_s must be positive");
+  if (config.ambiguity_resolution &&
+      (config.ar.min_fixed < 1 || config.wide_lane_ar.min_fixed < 1 ||
+       !(config.ar.ratio_threshold >= 1.0) || !(config.wide_lane_ar.ratio_threshold >= 1.0) ||
+       !(config.ar_guard_sigma > 0.0)))
+    return make_error(Errc::kInvalidArgument,
+                      "ppp: ambiguity resolution needs min_fixed >= 1, ratio thresholds >= 1 and "
+                      "a positive ar_guard_sigma");
   return std::unique_ptr<PppSolver>(new PppSolver(config, states));
 }
 
@@ -405,6 +480,11 @@ Result<PppSolution> PppSolver::update(const ObsEpoch& epoch,
     m.last_seen[su] = epoch.time;
     m.seen[su] = true;
     used[su] = true;
+    m.elevation[su] = azel.elevation_rad;
+    m.wavelength[su] = {lambda[0], lambda[1]};
+    if (config_.ambiguity_resolution)
+      m.code_bias_m[su] = satellite_code_biases_m(*m.states, sat, epoch.time,
+                                                  code[0]->pseudorange_m, b.band[0], b.band[1]);
 
     const int ci = clock_index(sat.system);
     const int clock_state = kClock + ci;
@@ -486,6 +566,7 @@ Result<PppSolution> PppSolver::update(const ObsEpoch& epoch,
     }
   }
 
+  m.in_epoch = used;
   // Receiver clocks: white noise about the median code residual.
   int sats = 0;
   for (bool u : used)
@@ -627,7 +708,20 @@ Result<PppSolution> PppSolver::update(const ObsEpoch& epoch,
   sol.num_satellites = sats;
   sol.num_code = num_code;
   sol.num_phase = num_phase;
-  finish_motion(epoch.time, predicted, motion_step, sol);
+  sol.float_position_ecef_m = sol.position_ecef_m;
+  if (config_.ambiguity_resolution) {
+    resolve_ambiguities(lever, &sol);
+    // The motion model takes the filter's (float) solution.
+    const Eigen::Vector3d fixed_position = sol.position_ecef_m;
+    const Eigen::Matrix3d fixed_cov = sol.position_cov_ecef_m2;
+    sol.position_ecef_m = sol.float_position_ecef_m;
+    sol.position_cov_ecef_m2 = m.p.block<3, 3>(kPos, kPos);
+    finish_motion(epoch.time, predicted, motion_step, sol);
+    sol.position_ecef_m = fixed_position;
+    sol.position_cov_ecef_m2 = fixed_cov;
+  } else {
+    finish_motion(epoch.time, predicted, motion_step, sol);
+  }
   sol.epoch_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return sol;
@@ -658,6 +752,209 @@ void PppSolver::finish_motion(GpsTime t, bool predicted, const PppMotionStep& st
     m.activate(kIns + k, 0.0, start.sigma(k));
   m.ins_active = true;
   ++counters_.motion_starts;
+}
+
+// ---- Ambiguity resolution ---------------------------------------------------
+//
+// Per system a reference satellite: the highest above ar_min_elevation_rad
+// whose first-frequency ambiguity is converged (its standard deviation within
+// 1.5 times the system's smallest). Between-satellite SDs (cycles) of the
+// others: wide lane N1 - N2 first (AmbiguityResolver: ratio test, success
+// rate, partial fixing), the joint vector conditioned on the fixed wide
+// lanes (GaussianConditioner), then the first frequency of the SDs whose
+// wide lane is fixed, conditioned again. The filter is not changed (no hold).
+void PppSolver::resolve_ambiguities(const Eigen::Vector3d& lever, PppSolution* sol) noexcept {
+  Impl& m = *impl_;
+  const auto var_cycles = [&](int slot, int f) {
+    const int a = amb_state(slot, f);
+    const double l = m.wavelength[static_cast<std::size_t>(slot)][static_cast<std::size_t>(f)];
+    return m.p(a, a) / (l * l);
+  };
+  const auto eligible = [&](int s) {
+    const auto su = static_cast<std::size_t>(s);
+    return m.in_epoch[su] && m.active[static_cast<std::size_t>(amb_state(s, 0))] &&
+           m.active[static_cast<std::size_t>(amb_state(s, 1))] &&
+           m.elevation[su] >= config_.ar_min_elevation_rad;
+  };
+  int n = 0;
+  for (int sys = 0; sys < kPppNumClocks; ++sys) {
+    const int lo = sys == 0 ? 0 : 32;
+    const int hi = sys == 0 ? 32 : kPppMaxSatellites;
+    double min_var = std::numeric_limits<double>::infinity();
+    for (int s = lo; s < hi; ++s) {
+      if (eligible(s))
+        min_var = std::min(min_var, var_cycles(s, 0));
+    }
+    int ref = -1;
+    for (int s = lo; s < hi; ++s) {
+      if (eligible(s) && var_cycles(s, 0) <= 2.25 * min_var &&
+          (ref < 0 ||
+           m.elevation[static_cast<std::size_t>(s)] > m.elevation[static_cast<std::size_t>(ref)]))
+        ref = s;
+    }
+    if (ref < 0)
+      continue;
+    for (int s = lo; s < hi && n < kMaxAmbiguities; ++s) {
+      if (s == ref || !eligible(s))
+        continue;
+      m.sd_sat[static_cast<std::size_t>(n)] = s;
+      m.sd_ref[static_cast<std::size_t>(n)] = ref;
+      ++n;
+    }
+  }
+  if (n < std::min(config_.ar.min_fixed, config_.wide_lane_ar.min_fixed)) {
+    ++counters_.ar_too_few;
+    return;
+  }
+  ++counters_.ar_attempts;
+
+  // The joint vector and its covariance from the filter.
+  const int dim = 3 + 2 * n;
+  for (int k = 0; k < 3; ++k) {
+    m.rows[static_cast<std::size_t>(k)] = ArRow{};
+    m.rows[static_cast<std::size_t>(k)].add(kPos + k, 1.0);
+  }
+  for (int i = 0; i < n; ++i) {
+    const int s = m.sd_sat[static_cast<std::size_t>(i)];
+    const int r = m.sd_ref[static_cast<std::size_t>(i)];
+    const auto& ls = m.wavelength[static_cast<std::size_t>(s)];
+    const auto& lr = m.wavelength[static_cast<std::size_t>(r)];
+    ArRow& wl = m.rows[static_cast<std::size_t>(3 + i)];
+    wl = ArRow{};
+    wl.add(amb_state(s, 0), 1.0 / ls[0]);
+    wl.add(amb_state(r, 0), -1.0 / lr[0]);
+    wl.add(amb_state(s, 1), -1.0 / ls[1]);
+    wl.add(amb_state(r, 1), 1.0 / lr[1]);
+    const auto& ds = m.code_bias_m[static_cast<std::size_t>(s)];
+    const auto& dr = m.code_bias_m[static_cast<std::size_t>(r)];
+    wl.offset = -(ds[0] / ls[0] - dr[0] / lr[0]) + (ds[1] / ls[1] - dr[1] / lr[1]);
+    ArRow& n1 = m.rows[static_cast<std::size_t>(3 + n + i)];
+    n1 = ArRow{};
+    n1.add(amb_state(s, 0), 1.0 / ls[0]);
+    n1.add(amb_state(r, 0), -1.0 / lr[0]);
+    n1.offset = -(ds[0] / ls[0] - dr[0] / lr[0]);
+  }
+  for (int i = 0; i < dim; ++i) {
+    const ArRow& ri = m.rows[static_cast<std::size_t>(i)];
+    double v = ri.offset;
+    for (int a = 0; a < ri.n; ++a)
+      v += ri.coef[static_cast<std::size_t>(a)] * m.x(ri.index[static_cast<std::size_t>(a)]);
+    m.jx[static_cast<std::size_t>(i)] = v;
+    for (int j = 0; j <= i; ++j) {
+      const ArRow& rj = m.rows[static_cast<std::size_t>(j)];
+      double c = 0.0;
+      for (int a = 0; a < ri.n; ++a)
+        for (int b = 0; b < rj.n; ++b)
+          c += ri.coef[static_cast<std::size_t>(a)] * rj.coef[static_cast<std::size_t>(b)] *
+               m.p(ri.index[static_cast<std::size_t>(a)], rj.index[static_cast<std::size_t>(b)]);
+      m.jp[static_cast<std::size_t>(i * dim + j)] = c;
+      m.jp[static_cast<std::size_t>(j * dim + i)] = c;
+    }
+  }
+  const std::span<double> jx(m.jx.data(), static_cast<std::size_t>(dim));
+  const std::span<double> jp(m.jp.data(), static_cast<std::size_t>(dim) * dim);
+
+  // Resolves the entries first..first+count of the joint vector whose
+  // `take` flag is set; conditions the joint vector on the fix. Returns the
+  // number fixed (0: none validated).
+  const auto stage = [&](AmbiguityResolver& resolver, int first, const bool* take,
+                         double* ratio) -> int {
+    int c = 0;
+    for (int i = 0; i < n; ++i) {
+      if (take != nullptr && !take[i])
+        continue;
+      m.sd_of[static_cast<std::size_t>(c++)] = i;
+    }
+    if (c < resolver.config().min_fixed)
+      return 0;
+    for (int u = 0; u < c; ++u) {
+      const int iu = first + m.sd_of[static_cast<std::size_t>(u)];
+      m.a[static_cast<std::size_t>(u)] = m.jx[static_cast<std::size_t>(iu)];
+      // Partial fixing drops the least precise first.
+      m.priority[static_cast<std::size_t>(u)] = -m.jp[static_cast<std::size_t>(iu * dim + iu)];
+      for (int v = 0; v < c; ++v) {
+        const int iv = first + m.sd_of[static_cast<std::size_t>(v)];
+        m.q[static_cast<std::size_t>(u * c + v)] = m.jp[static_cast<std::size_t>(iu * dim + iv)];
+      }
+    }
+    AmbiguityFix fix;
+    const Status resolved = resolver.resolve(
+        std::span<const double>(m.a.data(), static_cast<std::size_t>(c)), m.q.data(), c,
+        std::span<const double>(m.priority.data(), static_cast<std::size_t>(c)), &fix);
+    *ratio = fix.ratio;
+    if (!resolved.ok() || !fix.fixed)
+      return 0;
+    int f = 0;
+    for (int u = 0; u < c; ++u) {
+      if (!fix.used[static_cast<std::size_t>(u)])
+        continue;
+      m.fix_index[static_cast<std::size_t>(f)] = first + m.sd_of[static_cast<std::size_t>(u)];
+      m.fix_value[static_cast<std::size_t>(f)] = fix.value[static_cast<std::size_t>(u)];
+      ++f;
+    }
+    const Status conditioned = m.conditioner->condition(
+        jx, jp, dim, std::span<const int>(m.fix_index.data(), static_cast<std::size_t>(f)),
+        std::span<const double>(m.fix_value.data(), static_cast<std::size_t>(f)));
+    return conditioned.ok() ? f : 0;
+  };
+
+  double wide_ratio = 0.0;
+  const int num_wide = stage(*m.wide_resolver, 3, nullptr, &wide_ratio);
+  sol->num_wide_fixed = num_wide;
+  if (num_wide == 0) {
+    ++counters_.ar_wide_refused;
+    return;
+  }
+  bool take[kMaxAmbiguities] = {};
+  for (int i = 0; i < n; ++i)
+    m.wide_fixed[static_cast<std::size_t>(i)] = false;
+  for (int k = 0; k < num_wide; ++k) {
+    const int i = m.fix_index[static_cast<std::size_t>(k)] - 3;
+    take[i] = true;
+    m.wide_fixed[static_cast<std::size_t>(i)] = true;
+    m.wide_value[static_cast<std::size_t>(i)] = m.fix_value[static_cast<std::size_t>(k)];
+  }
+  double ratio = 0.0;
+  const int num_fixed = stage(*m.resolver, 3 + n, take, &ratio);
+  sol->ratio = ratio;
+  if (num_fixed == 0) {
+    ++counters_.ar_ratio_refused;
+    return;
+  }
+
+  // Wrong-fix guard: the fixed position against the float one.
+  const Eigen::Vector3d p_fix(m.jx[0], m.jx[1], m.jx[2]);
+  const Eigen::Vector3d dp = p_fix - m.x.segment<3>(kPos);
+  const Eigen::Matrix3d p_float = m.p.block<3, 3>(kPos, kPos);
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(p_float);
+  const double d2 = ldlt.info() == Eigen::Success ? dp.dot(ldlt.solve(dp))
+                                                  : std::numeric_limits<double>::infinity();
+  if (!(d2 <= config_.ar_guard_sigma * config_.ar_guard_sigma)) {
+    ++counters_.ar_guard_refused;
+    return;
+  }
+  ++counters_.ar_fixed;
+  sol->status = PppStatus::kFixed;
+  sol->position_ecef_m = p_fix + lever;
+  Eigen::Matrix3d cov;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c)
+      cov(r, c) = m.jp[static_cast<std::size_t>(r * dim + c)];
+  sol->position_cov_ecef_m2 = cov;
+  sol->num_fixed = num_fixed;
+  for (int k = 0; k < num_fixed; ++k) {
+    const int i = m.fix_index[static_cast<std::size_t>(k)] - 3 - n;
+    const auto iu = static_cast<std::size_t>(i);
+    PppFixedSd& out = sol->fixed[static_cast<std::size_t>(k)];
+    const int s = m.sd_sat[iu];
+    const int r = m.sd_ref[iu];
+    out.sat = s < 32 ? SatId{GnssSystem::kGps, static_cast<std::uint8_t>(s + 1)}
+                     : SatId{GnssSystem::kGalileo, static_cast<std::uint8_t>(s - 32 + 1)};
+    out.reference = r < 32 ? SatId{GnssSystem::kGps, static_cast<std::uint8_t>(r + 1)}
+                           : SatId{GnssSystem::kGalileo, static_cast<std::uint8_t>(r - 32 + 1)};
+    out.n1 = m.fix_value[static_cast<std::size_t>(k)];
+    out.n2 = out.n1 - m.wide_value[iu];
+  }
 }
 
 }  // namespace gici::gnss

@@ -73,6 +73,7 @@
 #include "gici/core/ids.hpp"
 #include "gici/core/result.hpp"
 #include "gici/core/time.hpp"
+#include "gici/estimator/gnss/ambiguity.hpp"
 #include "gici/estimator/gnss/precise_orbit.hpp"
 
 namespace gici::gnss {
@@ -117,6 +118,18 @@ struct PppConfig {
   // screening left below four measurements against the model's prediction,
   // the filter drops the model's states and returns to its kinematic model.
   int motion_max_rejected_epochs = 3;
+  // Ambiguity resolution (PPP-AR; header comment). Precondition: the
+  // satellites' phase biases are known and already removed from the phase
+  // (in the simulation they are zero); with clocks that absorb them (e.g.
+  // ordinary IGS/GRG clocks without wide-lane and phase biases) the
+  // between-satellite ambiguities are not integers and it must stay off.
+  bool ambiguity_resolution = false;
+  double ar_min_elevation_rad = 15.0 * 3.14159265358979323846 / 180.0;  // as RTK
+  AmbiguityConfig wide_lane_ar;  // ratio 3 as RTK, at least 4 SD
+  AmbiguityConfig ar;            // the first frequency given the wide lanes
+  // Wrong-fix guard: a fixed position further than this from the float one,
+  // in the float's standard deviations (Mahalanobis, 3D), is refused.
+  double ar_guard_sigma = 4.0;
   // Receiver antenna: ARP above the marker (east, north, up, m) and the
   // ANTEX entry (PCO and PCV; null: none). Satellite PCV: the ANTEX set
   // (null: none). Both must outlive the solver.
@@ -164,7 +177,16 @@ class PppMotion {
   virtual void lost() = 0;
 };
 
-enum class PppStatus : std::uint8_t { kNone, kFloat };
+enum class PppStatus : std::uint8_t { kNone, kFloat, kFixed };
+
+// One fixed between-satellite single difference: the satellite minus its
+// system's reference, integer cycles on the first and second frequency.
+struct PppFixedSd {
+  SatId sat;
+  SatId reference;
+  double n1 = 0.0;
+  double n2 = 0.0;
+};
 
 struct PppSolution {
   GpsTime time;
@@ -177,6 +199,13 @@ struct PppSolution {
   int num_code = 0;
   int num_phase = 0;
   double epoch_time_s = 0.0;  // wall time of update()
+  // Ambiguity resolution: with status kFixed the position is the float one
+  // conditioned on the fixed SDs; float_position_ecef_m is the float one.
+  Eigen::Vector3d float_position_ecef_m = Eigen::Vector3d::Zero();
+  int num_wide_fixed = 0;
+  int num_fixed = 0;   // SDs with both frequencies fixed
+  double ratio = 0.0;  // of the first-frequency stage (0: not attempted)
+  std::array<PppFixedSd, kMaxAmbiguities> fixed{};
   [[nodiscard]] bool ok() const noexcept { return status != PppStatus::kNone; }
 };
 
@@ -197,6 +226,13 @@ struct PppCounters {
   std::uint64_t motion_predicted = 0;  // epochs with the motion model's prediction
   std::uint64_t motion_starts = 0;
   std::uint64_t motion_losses = 0;  // the model's states dropped (prediction screened out)
+  // Ambiguity resolution (epochs).
+  std::uint64_t ar_attempts = 0;       // at least ar.min_fixed SD candidates
+  std::uint64_t ar_fixed = 0;          // solution kFixed
+  std::uint64_t ar_wide_refused = 0;   // the wide-lane stage validated no fix
+  std::uint64_t ar_ratio_refused = 0;  // the first-frequency stage validated no fix
+  std::uint64_t ar_guard_refused = 0;  // fixed position beyond ar_guard_sigma of the float
+  std::uint64_t ar_too_few = 0;        // solved epochs with fewer SD candidates
 };
 
 // One row of the observation model: the modelled value at the linearisation
@@ -258,6 +294,9 @@ class PppSolver {
   PppSolver(const PppConfig& config, const PreciseStates& states);
   void finish_motion(GpsTime t, bool predicted, const PppMotionStep& step,
                      const PppSolution& sol) noexcept;
+  // Ambiguity resolution on the updated filter; fills the fixed fields of
+  // *sol (position, status) when a fix is validated.
+  void resolve_ambiguities(const Eigen::Vector3d& lever, PppSolution* sol) noexcept;
   PppConfig config_;
   PppCounters counters_;
   PppMotion* motion_ = nullptr;
