@@ -29,7 +29,7 @@ gici_room_tests(drivers DEPS gici_drivers gici_sim gici_hal_linux gici_alloc_cou
 gici_room_tests(estimator DEPS gici_estimator gici_sim gici_alloc_counter gici_geographiclib)
 gici_room_tests(firmware DEPS gici_firmware gici_sim gici_replay gici_alloc_counter)
 gici_room_tests(tools DEPS gici_eval gici_drivers_solution gici_tool_convert gici_drivers_rinex
-                            gici_tool_pos gici_scenario)
+                            gici_tool_pos gici_scenario gici_alloc_counter)
 if(TARGET gici_tools_tests)
   # The command-line tests run the real binary.
   add_dependencies(gici_tools_tests gici-eval gici-convert)
@@ -46,7 +46,8 @@ add_subdirectory(fuzz)
 file(GLOB GICI_REALDATA_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/realdata/*.cpp)
 if(GICI_REALDATA_SOURCES AND "realdata" IN_LIST GICI_TEST_ROOMS)
   gici_test(gici_realdata_tests SOURCES ${GICI_REALDATA_SOURCES}
-            DEPS gici_tool_pos gici_drivers_ubx gici_drivers_imu_log gici_scenario gici_alloc_counter LABELS realdata)
+            DEPS gici_tool_pos gici_drivers_ubx gici_drivers_imu_log gici_drivers_rtcm3 gici_scenario
+                 gici_alloc_counter LABELS realdata)
   # The gici-pos command-line tests run the real binary.
   add_dependencies(gici_realdata_tests gici-pos gici-sim)
 endif()

@@ -639,6 +639,8 @@ Result<RunSummary> run(const PosOptions& options) {
       if (!r.ok())
         return make_error(r.error().code(), "{}: epoch {:.1f}: {}", summary.rover,
                           static_cast<double>(epoch->time.ns()) * 1e-9, r.error().message());
+      if (options.after_ppp_epoch)
+        options.after_ppp_epoch(*r);
       const double epoch_s = seconds_since(t_solve);
       summary.solve_s += epoch_s;
       epoch_times.push_back(r->epoch_time_s);
@@ -798,9 +800,9 @@ std::string format_summary(const RunSummary& s, const PosOptions& options) {
     if (options.ppp.ambiguity_resolution)
       out += fmt::format(
           "  ppp-ar: fixed {} of {} solved epochs; attempts {}, wide lane not validated {}, L1 "
-          "not validated {}, refused by the position guard {}, too few SDs {}\n",
+          "not validated {}, refused by the position guard {}, too few SDs {}; SD pairs held {}\n",
           c.ar_fixed, c.solved, c.ar_attempts, c.ar_wide_refused, c.ar_ratio_refused,
-          c.ar_guard_refused, c.ar_too_few);
+          c.ar_guard_refused, c.ar_too_few, c.ar_holds);
     out +=
         fmt::format("  ppp: filter time per epoch median {:.3f} ms, p99 {:.3f} ms, max {:.3f} ms\n",
                     1e3 * s.epoch_median_s, 1e3 * s.epoch_p99_s, 1e3 * s.epoch_max_s);

@@ -81,6 +81,8 @@ struct PosOptions {
   // model the IMU up to that time).
   gnss::PppMotion* ppp_motion = nullptr;
   std::function<Status(GpsTime t, const gnss::SppSolution& spp)> before_ppp_epoch;
+  // Right after the PPP filter's update (nothing else between the two hooks).
+  std::function<void(const gnss::PppSolution& solution)> after_ppp_epoch;
   std::function<Status(GpsTime t)> before_rtk_epoch;
   std::function<void(const gnss::RtkSolution& solution)> after_rtk_epoch;
 };

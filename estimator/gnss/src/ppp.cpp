@@ -190,13 +190,57 @@ struct PppSolver::Impl {
   std::vector<double> jx;  // kArMaxDim
   std::vector<double> jp;  // kArMaxDim^2, row-major
 
+  // Fix and hold: slot s is held against held_ref[s] until either is reset.
+  std::array<bool, kPppMaxSatellites> held{};
+  std::array<int, kPppMaxSatellites> held_ref{};
+  void release_hold(int i) noexcept {
+    if (i < kPppBaseStates || i >= kPppMaxStates || (i - kPppBaseStates) % 3 == 0)
+      return;  // not an ambiguity
+    const int slot = (i - kPppBaseStates) / 3;
+    held[static_cast<std::size_t>(slot)] = false;
+    for (int s = 0; s < kPppMaxSatellites; ++s) {
+      if (held[static_cast<std::size_t>(s)] && held_ref[static_cast<std::size_t>(s)] == slot)
+        held[static_cast<std::size_t>(s)] = false;
+    }
+  }
+  // One scalar measurement z = row . x + row.offset (variance r) on the
+  // active states.
+  void scalar_update(const ArRow& row, double z, double r) noexcept {
+    double predicted = row.offset;
+    for (int k = 0; k < row.n; ++k)
+      predicted +=
+          row.coef[static_cast<std::size_t>(k)] * x(row.index[static_cast<std::size_t>(k)]);
+    for (int a = 0; a < num_active; ++a) {
+      const int i = active_list[static_cast<std::size_t>(a)];
+      double v = 0.0;
+      for (int k = 0; k < row.n; ++k)
+        v += p(i, row.index[static_cast<std::size_t>(k)]) * row.coef[static_cast<std::size_t>(k)];
+      h[static_cast<std::size_t>(i)] = v;
+    }
+    double s = r;
+    for (int k = 0; k < row.n; ++k)
+      s += row.coef[static_cast<std::size_t>(k)] *
+           h[static_cast<std::size_t>(row.index[static_cast<std::size_t>(k)])];
+    const double innovation = z - predicted;
+    for (int a = 0; a < num_active; ++a) {
+      const int i = active_list[static_cast<std::size_t>(a)];
+      const double hi = h[static_cast<std::size_t>(i)] / s;
+      x(i) += hi * innovation;
+      for (int c = 0; c < num_active; ++c) {
+        const int j = active_list[static_cast<std::size_t>(c)];
+        p(i, j) -= hi * h[static_cast<std::size_t>(j)];
+      }
+    }
+  }
   void deactivate(int i) {
+    release_hold(i);
     p.row(i).setZero();
     p.col(i).setZero();
     x(i) = 0.0;
     active[static_cast<std::size_t>(i)] = false;
   }
   void activate(int i, double value, double sigma) {
+    release_hold(i);
     p.row(i).setZero();
     p.col(i).setZero();
     x(i) = value;
@@ -280,10 +324,10 @@ Result<std::unique_ptr<PppSolver>> PppSolver::create(const PppConfig& config,
   if (config.ambiguity_resolution &&
       (config.ar.min_fixed < 1 || config.wide_lane_ar.min_fixed < 1 ||
        !(config.ar.ratio_threshold >= 1.0) || !(config.wide_lane_ar.ratio_threshold >= 1.0) ||
-       !(config.ar_guard_sigma > 0.0)))
+       !(config.ar_guard_sigma > 0.0) || !(config.ar_hold_sigma_cycles > 0.0)))
     return make_error(Errc::kInvalidArgument,
                       "ppp: ambiguity resolution needs min_fixed >= 1, ratio thresholds >= 1 and "
-                      "a positive ar_guard_sigma");
+                      "positive ar_guard_sigma and ar_hold_sigma_cycles");
   return std::unique_ptr<PppSolver>(new PppSolver(config, states));
 }
 
@@ -954,7 +998,30 @@ void PppSolver::resolve_ambiguities(const Eigen::Vector3d& lever, PppSolution* s
                            : SatId{GnssSystem::kGalileo, static_cast<std::uint8_t>(r - 32 + 1)};
     out.n1 = m.fix_value[static_cast<std::size_t>(k)];
     out.n2 = out.n1 - m.wide_value[iu];
+    if (config_.ar_hold && !m.held[static_cast<std::size_t>(s)])
+      hold(s, r, out.n1, out.n2);
   }
+}
+
+void PppSolver::hold(int slot, int ref, double n1, double n2) noexcept {
+  Impl& m = *impl_;
+  const auto& ls = m.wavelength[static_cast<std::size_t>(slot)];
+  const auto& lr = m.wavelength[static_cast<std::size_t>(ref)];
+  const auto& ds = m.code_bias_m[static_cast<std::size_t>(slot)];
+  const auto& dr = m.code_bias_m[static_cast<std::size_t>(ref)];
+  const double r = config_.ar_hold_sigma_cycles * config_.ar_hold_sigma_cycles;
+  const double n[2] = {n1, n2};
+  for (int f = 0; f < 2; ++f) {
+    ArRow row;
+    row.add(amb_state(slot, f), 1.0 / ls[static_cast<std::size_t>(f)]);
+    row.add(amb_state(ref, f), -1.0 / lr[static_cast<std::size_t>(f)]);
+    row.offset = -(ds[static_cast<std::size_t>(f)] / ls[static_cast<std::size_t>(f)] -
+                   dr[static_cast<std::size_t>(f)] / lr[static_cast<std::size_t>(f)]);
+    m.scalar_update(row, n[f], r);
+  }
+  m.held[static_cast<std::size_t>(slot)] = true;
+  m.held_ref[static_cast<std::size_t>(slot)] = ref;
+  ++counters_.ar_holds;
 }
 
 }  // namespace gici::gnss

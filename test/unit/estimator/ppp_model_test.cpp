@@ -88,5 +88,27 @@ TEST(PppSolverCreate, GivenNoSystemWhenCreatedThenInvalidArgument) {
   EXPECT_EQ(s.error().code(), Errc::kInvalidArgument);
 }
 
+TEST(PppSolverCreate, GivenAmbiguityResolutionWithABadSettingWhenCreatedThenInvalidArgument) {
+  PreciseOrbit orbit;
+  orbit.finalize();
+  const PreciseStates states(orbit, nullptr, nullptr, nullptr);
+  PppConfig config;
+  config.ambiguity_resolution = true;
+  EXPECT_TRUE(PppSolver::create(config, states).ok());
+  for (int k = 0; k < 3; ++k) {
+    PppConfig bad = config;
+    if (k == 0)
+      bad.ar_guard_sigma = 0.0;
+    else if (k == 1)
+      bad.ar.min_fixed = 0;
+    else
+      bad.wide_lane_ar.ratio_threshold = 0.5;
+    auto s = PppSolver::create(bad, states);
+    ASSERT_FALSE(s.ok()) << k;
+    EXPECT_EQ(s.error().code(), Errc::kInvalidArgument);
+    EXPECT_NE(s.error().message().find("ambiguity resolution"), std::string::npos);
+  }
+}
+
 }  // namespace
 }  // namespace gici::gnss

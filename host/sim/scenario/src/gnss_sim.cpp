@@ -333,4 +333,23 @@ Status GnssReceiverSim::simulate(GpsTime tag, const AntennaAt& antenna, ObsEpoch
   return Status::success();
 }
 
+std::optional<std::int64_t> GnssReceiverSim::ambiguity_cycles(SatId sat,
+                                                              SignalCode code) const noexcept {
+  for (std::size_t i = 0; i < sats_.size(); ++i) {
+    if (sats_[i] != sat)
+      continue;
+    for (const SignalSet& s : signals_) {
+      if (s.system != sat.system)
+        continue;
+      const std::size_t n = std::min(s.signals.size(), kMaxSignalsPerSat);
+      for (std::size_t k = 0; k < n; ++k) {
+        const Track& tr = tracks_[i].signals[k];
+        if (s.signals[k] == code && tr.tracking)
+          return tr.ambiguity;
+      }
+    }
+  }
+  return std::nullopt;
+}
+
 }  // namespace gici::scenario

@@ -72,7 +72,8 @@ rinex::ObsHeader obs_header(const std::vector<SignalSet>& sets, const std::strin
 }  // namespace
 
 Result<ScenarioSummary> run_scenario(const ScenarioConfig& config, const std::string& out_dir,
-                                     const Progress& progress) {
+                                     const Progress& progress,
+                                     const RoverEpochHook& on_rover_epoch) {
   if (config.camera_rate_hz != 0.0 &&
       !(config.camera_rate_hz >= 1.0 && config.camera_rate_hz <= 40.0))
     return make_error(Errc::kOutOfRange, "camera rate {} Hz outside 1 .. 40 Hz (0: no camera)",
@@ -275,6 +276,8 @@ Result<ScenarioSummary> run_scenario(const ScenarioConfig& config, const std::st
     EpochCounts counts;
     GICI_RETURN_IF_ERROR(rover.simulate(tag, rover_at, *epoch, &counts));
     summary.rover_counts.push_back(counts);
+    if (on_rover_epoch)
+      on_rover_epoch(*epoch, rover);
     if (epoch->num_sats > 0) {
       GICI_RETURN_IF_ERROR((*rover_writer)->write_epoch(*epoch));
       ++summary.rover_epochs;

@@ -130,6 +130,11 @@ struct PppConfig {
   // Wrong-fix guard: a fixed position further than this from the float one,
   // in the float's standard deviations (Mahalanobis, 3D), is refused.
   double ar_guard_sigma = 4.0;
+  // Fix and hold: each validated fixed SD (L1 and L2 of a satellite against
+  // its reference) becomes a constraint of the filter (sigma
+  // ar_hold_sigma_cycles), once per pair until one of the two is reset.
+  bool ar_hold = true;
+  double ar_hold_sigma_cycles = 0.01;
   // Receiver antenna: ARP above the marker (east, north, up, m) and the
   // ANTEX entry (PCO and PCV; null: none). Satellite PCV: the ANTEX set
   // (null: none). Both must outlive the solver.
@@ -233,6 +238,7 @@ struct PppCounters {
   std::uint64_t ar_ratio_refused = 0;  // the first-frequency stage validated no fix
   std::uint64_t ar_guard_refused = 0;  // fixed position beyond ar_guard_sigma of the float
   std::uint64_t ar_too_few = 0;        // solved epochs with fewer SD candidates
+  std::uint64_t ar_holds = 0;          // SD pairs held (constraints added)
 };
 
 // One row of the observation model: the modelled value at the linearisation
@@ -297,6 +303,8 @@ class PppSolver {
   // Ambiguity resolution on the updated filter; fills the fixed fields of
   // *sol (position, status) when a fix is validated.
   void resolve_ambiguities(const Eigen::Vector3d& lever, PppSolution* sol) noexcept;
+  // Fix and hold: the SD of `slot` against `ref` constrained to n1, n2.
+  void hold(int slot, int ref, double n1, double n2) noexcept;
   PppConfig config_;
   PppCounters counters_;
   PppMotion* motion_ = nullptr;

@@ -116,6 +116,11 @@ class GnssReceiverSim {
   // The receiver clock bias (s) at the last epoch.
   [[nodiscard]] double clock_bias_s() const noexcept { return clock_bias_s_; }
   [[nodiscard]] double clock_drift_s_s() const noexcept { return clock_drift_s_s_; }
+  // The integer ambiguity (cycles) of a tracked signal at the last epoch
+  // (nullopt: not simulated or not tracked): the truth for tests of
+  // ambiguity resolution.
+  [[nodiscard]] std::optional<std::int64_t> ambiguity_cycles(SatId sat,
+                                                             SignalCode code) const noexcept;
   // The ephemerides used so far (for the navigation file written with the data).
   [[nodiscard]] const std::vector<const KeplerEphemeris*>& used_ephemerides() const noexcept {
     return used_;

@@ -80,9 +80,13 @@ struct ScenarioSummary {
 };
 
 using Progress = std::function<void(double fraction)>;
+// Called after each rover epoch is simulated (outage epochs included) with
+// the epoch and the receiver (its ambiguity truth: ambiguity_cycles()).
+using RoverEpochHook = std::function<void(const ObsEpoch& epoch, const GnssReceiverSim& rover)>;
 
 // Runs the scenario and writes the files into `out_dir` (created if absent).
 Result<ScenarioSummary> run_scenario(const ScenarioConfig& config, const std::string& out_dir,
-                                     const Progress& progress = {});
+                                     const Progress& progress = {},
+                                     const RoverEpochHook& on_rover_epoch = {});
 
 }  // namespace gici::scenario
