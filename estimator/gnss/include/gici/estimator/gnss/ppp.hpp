@@ -1,4 +1,5 @@
-// Precise point positioning (PPP), undifferenced and uncombined, float.
+// Precise point positioning (PPP), undifferenced and uncombined, float, with
+// optional integer ambiguity resolution (PPP-AR, below).
 //
 // A sequential extended Kalman filter, not the sliding-window graph of RTK
 // (rtk.hpp): a PPP ambiguity lives for hours (a whole pass), so a window of a
@@ -61,6 +62,34 @@
 // times its predicted standard deviation and above code_outlier_min_m /
 // phase_outlier_min_m): the measurement is left out, and a phase outlier's
 // ambiguity is reset.
+//
+// Ambiguity resolution (PppConfig::ambiguity_resolution, off by default).
+// Precondition: the satellites' phase biases are known and removed from the
+// phase, so that between-satellite single differences of the ambiguities are
+// integers (gici-sim: none; OSB/SSR phase biases would be subtracted
+// before). Ordinary clock products (e.g. the GRG clocks of the ppp-esbc
+// data, without wide-lane or phase biases) do not meet it: AR stays off
+// there. The float ambiguity of the model above absorbs the satellite code
+// bias c gd_f of its signal as well (the slant ionosphere takes the code
+// biases, its phase counterpart goes into B_f), so each epoch, after the
+// update: per system the reference is the highest satellite above
+// ar_min_elevation_rad whose L1 ambiguity's standard deviation is within
+// 1.5 times the system's smallest; the SDs (B_f - c gd_f) / l_f of the
+// others (cycles; gd_f the broadcast TGD/BGD of the source) and their
+// covariance from the filter form [p, WL_i = N1_i - N2_i, N1_i]. The wide
+// lanes are fixed first (AmbiguityResolver: LAMBDA, ratio test 3 and
+// bootstrapped success rate, partial fixing dropping the least precise
+// first; at least wide_lane_ar.min_fixed), the vector is conditioned on them
+// (GaussianConditioner), then the L1 SDs of the fixed wide lanes (ar), and
+// conditioned again: the fixed position. It is refused when it lies beyond
+// ar_guard_sigma of the float position (Mahalanobis with the float
+// covariance). Fix and hold (ar_hold, on): each fixed SD pair becomes an L1
+// and an L2 constraint (ar_hold_sigma_cycles) of the filter once, until
+// either ambiguity is reset; the motion model gets the filter's own update.
+// Status kFixed (gici-pos Q=1). The work space is sized at construction.
+// Simulated open-sky city drive (docs/benchmarks.md): below 10 cm / 5 cm
+// after 436 / 436 s instead of 804 / 1601 s; after 30 s outages PPP-TC-AR
+// re-converges sooner than PPP-AR (179 / 228 s against 315 / 256 s).
 #pragma once
 
 #include <Eigen/Core>
