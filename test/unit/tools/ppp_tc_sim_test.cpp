@@ -357,6 +357,40 @@ TEST(PppArSimulated,
 }
 
 TEST(PppArSimulated,
+     GivenAPositionGuardTighterThanAnyFixWhenFixesAreFoundThenEachIsRefusedAndCounted) {
+  if (!std::filesystem::exists(nav_file()))
+    GTEST_SKIP() << nav_file() << " is absent";
+  const std::string dir = temp_dir("gici_ppp_ar_guard");
+  auto config = city_drive("open-sky");
+  ASSERT_TRUE(config.ok()) << config.error().message();
+  auto sim = scenario::run_scenario(*config, dir);
+  ASSERT_TRUE(sim.ok()) << sim.error().message();
+  // A fix moves the position from the float by some float sigmas (the
+  // first fix of this drive 0.12 m -> 0.014 m); a guard of 1e-4 sigma
+  // refuses every one, so nothing is fixed or held.
+  pos::PosOptions ar = ppp_options(dir, dir + "/ppp_ar.pos");
+  ar.ppp.ambiguity_resolution = true;
+  ar.ppp.ar_guard_sigma = 1e-4;
+  int fixed = 0;
+  ar.after_ppp_epoch = [&](const gnss::PppSolution& s) {
+    fixed += s.status == gnss::PppStatus::kFixed ? 1 : 0;
+  };
+  auto ran = pos::run(ar);
+  ASSERT_TRUE(ran.ok()) << ran.error().message();
+  const gnss::PppCounters& c = ran->ppp;
+  std::printf("guard 1e-4 sigma: %llu refused, %llu fixed, %llu held\n",
+              static_cast<unsigned long long>(c.ar_guard_refused),
+              static_cast<unsigned long long>(c.ar_fixed),
+              static_cast<unsigned long long>(c.ar_holds));
+  EXPECT_EQ(fixed, 0);
+  EXPECT_EQ(c.ar_fixed, 0U);
+  EXPECT_EQ(c.ar_holds, 0U);
+  EXPECT_GT(c.ar_guard_refused, 100U);
+  EXPECT_EQ(c.ar_guard_refused + c.ar_wide_refused + c.ar_ratio_refused, c.ar_attempts);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(PppArSimulated,
      GivenTwoOutagesOnTheOpenSkyDriveWhenAmbiguitiesAreFixedThenPppTcReconvergesSoonerThanPpp) {
   if (!std::filesystem::exists(nav_file()))
     GTEST_SKIP() << nav_file() << " is absent";
