@@ -649,6 +649,14 @@ std::string format_lc_summary(const LcSummary& s, const LcOptions& options) {
         s.rtk.epochs, s.rtk.solutions, s.rtk.ppp.motion_predicted, s.ppp_ins.starts,
         s.rtk.ppp.motion_losses, s.ppp_ins.imu_behind, s.ppp_ins.imu_samples, s.ppp_ins.restarts,
         s.ppp_ins.alignment_retries, s.rtk.ppp.code_outliers, s.rtk.ppp.phase_outliers);
+    if (options.spp.ppp.ambiguity_resolution) {
+      const gnss::PppCounters& c = s.rtk.ppp;
+      out += fmt::format(
+          "PPP-AR: fixed {} of {} solved epochs; attempts {}, wide lane not validated {}, L1 not "
+          "validated {}, refused by the position guard {}, too few SDs {}; SD pairs held {}\n",
+          c.ar_fixed, c.solved, c.ar_attempts, c.ar_wide_refused, c.ar_ratio_refused,
+          c.ar_guard_refused, c.ar_too_few, c.ar_holds);
+    }
   } else if (options.coupling == Coupling::kRtkTight) {
     out += fmt::format(
         "RTK-TC: {} epochs, {} solutions ({} fixed, {} float); {} states joined by the INS, {} "
