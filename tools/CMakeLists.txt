@@ -2,6 +2,7 @@
 add_subdirectory(pos)
 add_subdirectory(eval)
 add_subdirectory(convert)
+add_subdirectory(ssr)
 add_subdirectory(sim)
 if(GICI_BUILD_BENCHMARKS)
   add_subdirectory(bench)
