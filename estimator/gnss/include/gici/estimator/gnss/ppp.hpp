@@ -1,4 +1,5 @@
-// Precise point positioning (PPP), undifferenced and uncombined, float.
+// Precise point positioning (PPP), undifferenced and uncombined, float, with
+// optional integer ambiguity resolution (PPP-AR, below).
 //
 // A sequential extended Kalman filter, not the sliding-window graph of RTK
 // (rtk.hpp): a PPP ambiguity lives for hours (a whole pass), so a window of a
@@ -61,6 +62,34 @@
 // times its predicted standard deviation and above code_outlier_min_m /
 // phase_outlier_min_m): the measurement is left out, and a phase outlier's
 // ambiguity is reset.
+//
+// Ambiguity resolution (PppConfig::ambiguity_resolution, off by default).
+// Precondition: the satellites' phase biases are known and removed from the
+// phase, so that between-satellite single differences of the ambiguities are
+// integers (gici-sim: none; OSB/SSR phase biases would be subtracted
+// before). Ordinary clock products (e.g. the GRG clocks of the ppp-esbc
+// data, without wide-lane or phase biases) do not meet it: AR stays off
+// there. The float ambiguity of the model above absorbs the satellite code
+// bias c gd_f of its signal as well (the slant ionosphere takes the code
+// biases, its phase counterpart goes into B_f), so each epoch, after the
+// update: per system the reference is the highest satellite above
+// ar_min_elevation_rad whose L1 ambiguity's standard deviation is within
+// 1.5 times the system's smallest; the SDs (B_f - c gd_f) / l_f of the
+// others (cycles; gd_f the broadcast TGD/BGD of the source) and their
+// covariance from the filter form [p, WL_i = N1_i - N2_i, N1_i]. The wide
+// lanes are fixed first (AmbiguityResolver: LAMBDA, ratio test 3 and
+// bootstrapped success rate, partial fixing dropping the least precise
+// first; at least wide_lane_ar.min_fixed), the vector is conditioned on them
+// (GaussianConditioner), then the L1 SDs of the fixed wide lanes (ar), and
+// conditioned again: the fixed position. It is refused when it lies beyond
+// ar_guard_sigma of the float position (Mahalanobis with the float
+// covariance). Fix and hold (ar_hold, on): each fixed SD pair becomes an L1
+// and an L2 constraint (ar_hold_sigma_cycles) of the filter once, until
+// either ambiguity is reset; the motion model gets the filter's own update.
+// Status kFixed (gici-pos Q=1). The work space is sized at construction.
+// Simulated open-sky city drive (docs/benchmarks.md): below 10 cm / 5 cm
+// after 436 / 436 s instead of 804 / 1601 s; after 30 s outages PPP-TC-AR
+// re-converges sooner than PPP-AR (179 / 228 s against 315 / 256 s).
 #pragma once
 
 #include <Eigen/Core>
@@ -73,6 +102,7 @@
 #include "gici/core/ids.hpp"
 #include "gici/core/result.hpp"
 #include "gici/core/time.hpp"
+#include "gici/estimator/gnss/ambiguity.hpp"
 #include "gici/estimator/gnss/precise_orbit.hpp"
 
 namespace gici::gnss {
@@ -117,6 +147,23 @@ struct PppConfig {
   // screening left below four measurements against the model's prediction,
   // the filter drops the model's states and returns to its kinematic model.
   int motion_max_rejected_epochs = 3;
+  // Ambiguity resolution (PPP-AR; header comment). Precondition: the
+  // satellites' phase biases are known and already removed from the phase
+  // (in the simulation they are zero); with clocks that absorb them (e.g.
+  // ordinary IGS/GRG clocks without wide-lane and phase biases) the
+  // between-satellite ambiguities are not integers and it must stay off.
+  bool ambiguity_resolution = false;
+  double ar_min_elevation_rad = 15.0 * 3.14159265358979323846 / 180.0;  // as RTK
+  AmbiguityConfig wide_lane_ar;  // ratio 3 as RTK, at least 4 SD
+  AmbiguityConfig ar;            // the first frequency given the wide lanes
+  // Wrong-fix guard: a fixed position further than this from the float one,
+  // in the float's standard deviations (Mahalanobis, 3D), is refused.
+  double ar_guard_sigma = 4.0;
+  // Fix and hold: each validated fixed SD (L1 and L2 of a satellite against
+  // its reference) becomes a constraint of the filter (sigma
+  // ar_hold_sigma_cycles), once per pair until one of the two is reset.
+  bool ar_hold = true;
+  double ar_hold_sigma_cycles = 0.01;
   // Receiver antenna: ARP above the marker (east, north, up, m) and the
   // ANTEX entry (PCO and PCV; null: none). Satellite PCV: the ANTEX set
   // (null: none). Both must outlive the solver.
@@ -164,7 +211,16 @@ class PppMotion {
   virtual void lost() = 0;
 };
 
-enum class PppStatus : std::uint8_t { kNone, kFloat };
+enum class PppStatus : std::uint8_t { kNone, kFloat, kFixed };
+
+// One fixed between-satellite single difference: the satellite minus its
+// system's reference, integer cycles on the first and second frequency.
+struct PppFixedSd {
+  SatId sat;
+  SatId reference;
+  double n1 = 0.0;
+  double n2 = 0.0;
+};
 
 struct PppSolution {
   GpsTime time;
@@ -177,6 +233,13 @@ struct PppSolution {
   int num_code = 0;
   int num_phase = 0;
   double epoch_time_s = 0.0;  // wall time of update()
+  // Ambiguity resolution: with status kFixed the position is the float one
+  // conditioned on the fixed SDs; float_position_ecef_m is the float one.
+  Eigen::Vector3d float_position_ecef_m = Eigen::Vector3d::Zero();
+  int num_wide_fixed = 0;
+  int num_fixed = 0;   // SDs with both frequencies fixed
+  double ratio = 0.0;  // of the first-frequency stage (0: not attempted)
+  std::array<PppFixedSd, kMaxAmbiguities> fixed{};
   [[nodiscard]] bool ok() const noexcept { return status != PppStatus::kNone; }
 };
 
@@ -197,6 +260,14 @@ struct PppCounters {
   std::uint64_t motion_predicted = 0;  // epochs with the motion model's prediction
   std::uint64_t motion_starts = 0;
   std::uint64_t motion_losses = 0;  // the model's states dropped (prediction screened out)
+  // Ambiguity resolution (epochs).
+  std::uint64_t ar_attempts = 0;       // at least ar.min_fixed SD candidates
+  std::uint64_t ar_fixed = 0;          // solution kFixed
+  std::uint64_t ar_wide_refused = 0;   // the wide-lane stage validated no fix
+  std::uint64_t ar_ratio_refused = 0;  // the first-frequency stage validated no fix
+  std::uint64_t ar_guard_refused = 0;  // fixed position beyond ar_guard_sigma of the float
+  std::uint64_t ar_too_few = 0;        // solved epochs with fewer SD candidates
+  std::uint64_t ar_holds = 0;          // SD pairs held (constraints added)
 };
 
 // One row of the observation model: the modelled value at the linearisation
@@ -258,6 +329,11 @@ class PppSolver {
   PppSolver(const PppConfig& config, const PreciseStates& states);
   void finish_motion(GpsTime t, bool predicted, const PppMotionStep& step,
                      const PppSolution& sol) noexcept;
+  // Ambiguity resolution on the updated filter; fills the fixed fields of
+  // *sol (position, status) when a fix is validated.
+  void resolve_ambiguities(const Eigen::Vector3d& lever, PppSolution* sol) noexcept;
+  // Fix and hold: the SD of `slot` against `ref` constrained to n1, n2.
+  void hold(int slot, int ref, double n1, double n2) noexcept;
   PppConfig config_;
   PppCounters counters_;
   PppMotion* motion_ = nullptr;
