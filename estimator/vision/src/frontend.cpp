@@ -82,6 +82,7 @@ struct VisualFrontend::Impl {
   };
   std::vector<cv::Point2f> prev_pts, cur_pts, back_pts, ideal_prev, ideal_cur;
   std::vector<Candidate> candidates;
+  std::vector<cv::Point2f> corner_pts;
   cv::Mat eigen;  // Shi-Tomasi response
   std::vector<unsigned char> status, back_status, inliers;
   std::vector<float> err;
@@ -105,6 +106,7 @@ struct VisualFrontend::Impl {
     for (auto* v : {&prev_pts, &cur_pts, &back_pts, &ideal_prev, &ideal_cur})
       v->reserve(n);
     candidates.reserve(kMaxCandidates);
+    corner_pts.reserve(n);
     for (auto* v : {&status, &back_status, &inliers})
       v->reserve(n);
     err.reserve(n);
@@ -327,6 +329,34 @@ struct VisualFrontend::Impl {
       ++added;
     }
     counts.detected = added;
+    refine_new(image, next.size() - static_cast<std::size_t>(added));
+  }
+
+  // Sub-pixel positions of the corners just detected (cv::cornerSubPix: the
+  // point where the gradients around it are orthogonal to the offsets, a
+  // saddle or a corner); a refinement that moves more than 1 px, leaves the
+  // image, enters the mask or another grid cell keeps the integer position.
+  void refine_new(const cv::Mat& image, std::size_t first) {
+    if (config.subpixel_half_window_px <= 0 || first >= next.size())
+      return;
+    corner_pts.clear();
+    for (std::size_t i = first; i < next.size(); ++i)
+      corner_pts.emplace_back(next[i].pixel.x(), next[i].pixel.y());
+    const int w = config.subpixel_half_window_px;
+    cv::cornerSubPix(image, corner_pts, cv::Size(w, w), cv::Size(-1, -1),
+                     cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.01));
+    for (std::size_t i = first; i < next.size(); ++i) {
+      const cv::Point2f& r = corner_pts[i - first];
+      const Eigen::Vector2d p(r.x, r.y);
+      if (!std::isfinite(r.x) || !std::isfinite(r.y) ||
+          (p - next[i].pixel.cast<double>()).norm() > 1.0 || !camera.inside(p, config.border_px) ||
+          user_mask.at<std::uint8_t>(static_cast<int>(std::lround(r.y)),
+                                     static_cast<int>(std::lround(r.x))) == 0 ||
+          cell_of(r) != cell_of(cv::Point2f(next[i].pixel.x(), next[i].pixel.y())))
+        continue;
+      next[i].pixel = Eigen::Vector2f(r.x, r.y);
+      next[i].normalised = camera.undistort(p);
+    }
   }
 
   // Step 6.

@@ -483,7 +483,7 @@ TEST(VisualFrontendRealImages, GivenTheTreeSequenceWhenTrackedThenTracksLastAndR
       static_cast<unsigned long long>(t.klt_lost), static_cast<unsigned long long>(t.backward_lost),
       static_cast<unsigned long long>(t.detected));
   EXPECT_EQ(n, 68);
-  // Measured: inlier ratio 0.956, finished tracks 8.5 frames long on
+  // Measured: inlier ratio 0.941, finished tracks 7.6 frames long on
   // average (the hand moving in front of the trees and the leaves in the
   // wind end many tracks early).
   EXPECT_GT(t.inlier_ratio(), 0.9);

@@ -35,7 +35,8 @@
 //      pixels of the create() mask: e.g. the car's bonnet) and min_distance_px
 //      away from the tracked features; strongest first, a cell takes up to
 //      its quota and each new corner masks its own disc. So features spread
-//      over the image instead of gathering on one texture.
+//      over the image instead of gathering on one texture. New corners are
+//      refined to sub-pixel (cv::cornerSubPix, subpixel_half_window_px).
 //   6. Keyframe: the frame is a keyframe when it is the first, or the
 //      tracked share of the last keyframe's features falls below
 //      keyframe_min_tracked_ratio, or the median parallax to the last
@@ -88,6 +89,9 @@ struct FrontendConfig {
   double min_distance_px = 20.0;
   double shi_tomasi_quality = 0.01;
   int shi_tomasi_block = 3;
+  // New corners refined to sub-pixel (cv::cornerSubPix over a
+  // (2 w + 1)^2 window; 0: integer positions).
+  int subpixel_half_window_px = 3;
   int pyramid_levels = 3;
   int klt_window_px = 21;
   int klt_max_iterations = 30;
