@@ -60,7 +60,10 @@ foreach(target rtcm3_framer_fuzz rtcm3_decoder_fuzz)
     SOURCES ${target}.cpp ${GICI_RTCM3_SOURCES}
     INCLUDES ${CMAKE_SOURCE_DIR}/drivers/rtcm3/include
     DEPS gici_core
-    SEEDS streams/GMSD7_20121014.rtcm3)
+    SEEDS streams/GMSD7_20121014.rtcm3
+    # One epoch of SSR (1060 GPS + 1243 Galileo) as gici-ssr writes it from the ppp-esbc
+    # products (no SSR stream exists in the shared data).
+    SEED_FILES rtcm3_ssr_seed.rtcm3)
 endforeach()
 
 # RINEX / CRINEX readers. Seeds: the plain files, plus heads of the gzip files
