@@ -90,8 +90,9 @@ constexpr int kMaxMeasurements = 4 * kPppMaxSatellites;
 // SDs (n)], each entry a combination of at most four filter states.
 // The satellite code biases c gd_f of the two signals relative to the clock's
 // reference (broadcast TGD/BGD; 0 when the source has none).
-std::array<double, 2> satellite_code_biases_m(const PreciseStates& states, SatId sat, GpsTime t,
-                                              double pseudorange_m, int band1, int band2) noexcept {
+std::array<double, 2> satellite_code_biases_m(const CentreOfMassSource& states, SatId sat,
+                                              GpsTime t, double pseudorange_m, int band1,
+                                              int band2) noexcept {
   const Reception rx{t, pseudorange_m};
   std::array<SatState, 1> st{};
   StateRequest req;
@@ -147,7 +148,7 @@ PppModelRow ppp_observation_model(const PppModelInput& in) noexcept {
 }
 
 struct PppSolver::Impl {
-  const PreciseStates* states = nullptr;
+  const CentreOfMassSource* states = nullptr;
   Eigen::VectorXd x;
   Eigen::MatrixXd p;
   std::array<bool, kTotalStates> active{};
@@ -285,7 +286,7 @@ struct PppSolver::Impl {
   }
 };
 
-PppSolver::PppSolver(const PppConfig& config, const PreciseStates& states)
+PppSolver::PppSolver(const PppConfig& config, const CentreOfMassSource& states)
     : config_(config), impl_(std::make_unique<Impl>()) {
   impl_->states = &states;
   impl_->x = Eigen::VectorXd::Zero(kTotalStates);
@@ -314,7 +315,7 @@ PppSolver::PppSolver(const PppConfig& config, const PreciseStates& states)
 PppSolver::~PppSolver() = default;
 
 Result<std::unique_ptr<PppSolver>> PppSolver::create(const PppConfig& config,
-                                                     const PreciseStates& states) {
+                                                     const CentreOfMassSource& states) {
   if (!config.use_gps && !config.use_galileo)
     return make_error(Errc::kInvalidArgument, "ppp: no system (GPS or Galileo) enabled");
   if (!(config.code_sigma_m > 0.0) || !(config.phase_sigma_m > 0.0))

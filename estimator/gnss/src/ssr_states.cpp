@@ -243,8 +243,7 @@ Status SsrStates::states(const StateRequest& request, StateResult& out) const no
   const Record* r = record(request.sat);
   const Reception& rx = request.receptions.front();
   const GpsTime t_tx = rx.time - Duration::from_seconds(rx.pseudorange_m / kSpeedOfLight_m_s);
-  const KeplerEphemeris* eph =
-      broadcast_->select_kepler_iod(request.sat, r->iod, t_tx, options_.galileo);
+  const KeplerEphemeris* eph = broadcast_->select_kepler(request.sat, t_tx, request.galileo);
   const auto group_delay = [&](int band) {
     if (fresh(r->bias, t_tx)) {
       for (std::size_t b = 0; b < r->num_biases; ++b) {

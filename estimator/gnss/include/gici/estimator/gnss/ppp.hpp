@@ -304,9 +304,9 @@ PppModelRow ppp_observation_model(const PppModelInput& in) noexcept;
 
 class PppSolver {
  public:
-  // `states` must outlive the solver.
+  // `states` (PreciseStates, or SsrStates for broadcast + SSR) must outlive the solver.
   static Result<std::unique_ptr<PppSolver>> create(const PppConfig& config,
-                                                   const PreciseStates& states);
+                                                   const CentreOfMassSource& states);
   ~PppSolver();
   PppSolver(const PppSolver&) = delete;
   PppSolver& operator=(const PppSolver&) = delete;
@@ -326,7 +326,7 @@ class PppSolver {
 
  private:
   struct Impl;
-  PppSolver(const PppConfig& config, const PreciseStates& states);
+  PppSolver(const PppConfig& config, const CentreOfMassSource& states);
   void finish_motion(GpsTime t, bool predicted, const PppMotionStep& step,
                      const PppSolution& sol) noexcept;
   // Ambiguity resolution on the updated filter; fills the fixed fields of

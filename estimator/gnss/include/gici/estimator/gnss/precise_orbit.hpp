@@ -79,7 +79,7 @@ struct PreciseStatesOptions {
   double variance_m2 = 0.01;
 };
 
-class PreciseStates final : public SatelliteStateSource {
+class PreciseStates final : public CentreOfMassSource {
  public:
   // orbit: finalized. clocks, antennas: optional (nullptr: SP3 clocks; no
   // offset, i.e. every satellite is treated by options.missing_antenna).
@@ -91,13 +91,14 @@ class PreciseStates final : public SatelliteStateSource {
 
   // Centre of mass position and velocity, and the clock (with the
   // relativistic correction) at t.
-  [[nodiscard]] Result<SatState> centre_of_mass_state(SatId sat, GpsTime t) const noexcept;
+  [[nodiscard]] Result<SatState> centre_of_mass_state(SatId sat, GpsTime t) const noexcept override;
   // Offset antenna phase centre - centre of mass (ECEF, m) at t for the
   // satellite at com_ecef_m, for band1 alone (band2 == 0) or the
   // ionosphere-free pair.
   [[nodiscard]] Result<Eigen::Vector3d> antenna_offset_ecef_m(SatId sat, GpsTime t,
                                                               const Eigen::Vector3d& com_ecef_m,
-                                                              int band1, int band2) const noexcept;
+                                                              int band1,
+                                                              int band2) const noexcept override;
   // Antenna phase centre state: centre_of_mass_state() + antenna_offset_ecef_m().
   [[nodiscard]] Result<SatState> antenna_state(SatId sat, GpsTime t, int band1,
                                                int band2) const noexcept;

@@ -56,6 +56,22 @@ class SatelliteStateSource {
   [[nodiscard]] virtual std::optional<int> glonass_channel(SatId sat) const noexcept = 0;
 };
 
+// A source that also gives centre-of-mass states and the satellite antenna
+// offsets separately (PPP applies the offset per frequency itself):
+// PreciseStates (SP3 + clock + ANTEX, precise_orbit.hpp) and SsrStates
+// (broadcast + SSR, ssr_states.hpp). Same error convention as states().
+class CentreOfMassSource : public SatelliteStateSource {
+ public:
+  // Centre of mass position and velocity, and the clock, at t.
+  [[nodiscard]] virtual Result<SatState> centre_of_mass_state(SatId sat,
+                                                              GpsTime t) const noexcept = 0;
+  // Antenna phase centre - centre of mass (ECEF, m) at t for band1 alone
+  // (band2 == 0) or the ionosphere-free pair.
+  [[nodiscard]] virtual Result<Eigen::Vector3d> antenna_offset_ecef_m(
+      SatId sat, GpsTime t, const Eigen::Vector3d& com_ecef_m, int band1,
+      int band2) const noexcept = 0;
+};
+
 // Group delay of a signal band relative to the broadcast clock's reference
 // (s): GPS/QZSS TGD (x (f1/f)^2 on L2), Galileo BGD of the I/NAV or F/NAV
 // pair, BeiDou TGD1 (B1I) / TGD2 (B2I); 0 otherwise.

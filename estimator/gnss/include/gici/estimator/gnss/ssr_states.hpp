@@ -33,7 +33,9 @@
 //   code biases: "to be added to the pseudorange" (10403.3 DF383): the
 //     corrected code is P + b; states() reports them as group delays -b / c
 //     (SatelliteStateSource convention P - c gd), for the first bias of the
-//     requested band; a band without a bias takes the broadcast TGD/BGD.
+//     requested band; a band without a bias takes the broadcast TGD/BGD of
+//     the ephemeris select_kepler() picks for the request's Galileo message
+//     (as PreciseStates does).
 // Reference point: RTCM SSR corrections give the ionosphere-free antenna
 // phase centre of the broadcast orbit (taken here as GPS/QZSS L1/L2,
 // Galileo E1/E5a, BeiDou B1I/B3I: ssr_if_bands()); IGS SSR corrections
@@ -119,7 +121,7 @@ std::array<int, 2> ssr_if_bands(GnssSystem system) noexcept;
 Eigen::Vector3d ssr_ecef_to_rac(const Eigen::Vector3d& r_ecef_m, const Eigen::Vector3d& v_ecef_m_s,
                                 const Eigen::Vector3d& ecef_m) noexcept;
 
-class SsrStates final : public SatelliteStateSource {
+class SsrStates final : public CentreOfMassSource {
  public:
   // broadcast and antennas must outlive this; antennas may be null (then
   // centre_of_mass_state() follows options.missing_antenna).
@@ -133,10 +135,11 @@ class SsrStates final : public SatelliteStateSource {
   // corrections; `correction` (optional) receives what was applied.
   [[nodiscard]] Result<SatState> corrected_state(
       SatId sat, GpsTime t, SsrCorrection* correction = nullptr) const noexcept;
-  [[nodiscard]] Result<SatState> centre_of_mass_state(SatId sat, GpsTime t) const noexcept;
+  [[nodiscard]] Result<SatState> centre_of_mass_state(SatId sat, GpsTime t) const noexcept override;
   [[nodiscard]] Result<Eigen::Vector3d> antenna_offset_ecef_m(SatId sat, GpsTime t,
                                                               const Eigen::Vector3d& com_ecef_m,
-                                                              int band1, int band2) const noexcept;
+                                                              int band1,
+                                                              int band2) const noexcept override;
   [[nodiscard]] Result<SatState> antenna_state(SatId sat, GpsTime t, int band1,
                                                int band2) const noexcept;
 
