@@ -368,6 +368,13 @@ int main(int argc, char** argv) {
                  "Precise orbit file (SP3-c/d, plain or gzip; repeat for several days): "
                  "satellite states from it instead of the broadcast ephemerides")
       ->allow_extra_args(false);
+  std::vector<std::string> ssr;
+  app.add_option("--ssr", ssr,
+                 "ppp: RTCM 3 SSR file (orbit/clock corrections, e.g. from gici-ssr; "
+                 "repeatable): satellite states from the broadcast ephemerides + these "
+                 "corrections instead of --sp3/--clk; --antex still gives the receiver antenna "
+                 "and the satellite offsets")
+      ->allow_extra_args(false);
   app.add_option("--clk", clk,
                  "Precise clock file (RINEX clock; repeatable); without one the SP3 clocks")
       ->allow_extra_args(false);
@@ -425,6 +432,8 @@ int main(int argc, char** argv) {
     options->clock = clk;
   if (!antex.empty())
     options->antex = antex;
+  if (!ssr.empty())
+    options->ssr = ssr;
   if (options->output.empty())
     return usage_error("no output file: give -o FILE (or 'output' in the configuration file)");
   if (options->inputs.empty())

@@ -19,6 +19,7 @@
 #include "gici/rinex/text_source.hpp"
 #include "gici/solution/nmea.hpp"
 #include "gici/solution/tum_file.hpp"
+#include "ssr_feed.hpp"
 
 namespace gici::pos {
 namespace {
@@ -354,16 +355,36 @@ Result<RunSummary> run(const PosOptions& options) {
                       "SP3 orbits are centres of mass: give the satellite antenna offsets "
                       "(--antex FILE) or use them as they are (--missing-sat-antenna com)");
   }
-  if (options.mode == Mode::kPpp && (options.sp3.empty() || options.clock.empty()))
+  const bool use_ssr = !options.ssr.empty();
+  if (use_ssr && (options.mode != Mode::kPpp || !options.sp3.empty() || !options.clock.empty()))
     return make_error(Errc::kInvalidArgument,
-                      "--mode ppp needs precise orbits and clocks (--sp3 FILE --clk FILE)");
-  if (options.sp3.empty() && (!options.clock.empty() || !options.antex.empty()))
+                      "--ssr is for --mode ppp, in place of --sp3 and --clk");
+  if (use_ssr && options.antex.empty() && options.missing_antenna == gnss::MissingAntenna::kReject)
+    return make_error(Errc::kInvalidArgument,
+                      "--ssr: the corrections give the antenna phase centre, PPP the centre of "
+                      "mass: give the satellite antenna offsets (--antex FILE) or use them as "
+                      "they are (--missing-sat-antenna com)");
+  if (options.mode == Mode::kPpp && !use_ssr && (options.sp3.empty() || options.clock.empty()))
+    return make_error(Errc::kInvalidArgument,
+                      "--mode ppp needs precise orbits and clocks (--sp3 FILE --clk FILE) or SSR "
+                      "corrections (--ssr FILE)");
+  if (options.sp3.empty() && !use_ssr && (!options.clock.empty() || !options.antex.empty()))
     return make_error(Errc::kInvalidArgument,
                       "clock or ANTEX files given without SP3 orbits (--sp3)");
   gnss::PreciseStatesOptions precise_options;
   precise_options.missing_antenna = options.missing_antenna;
   const gnss::PreciseStates precise(*orbit, options.clock.empty() ? nullptr : clocks.get(),
                                     &antennas, store.get(), precise_options);
+  gnss::SsrStatesOptions ssr_options;
+  ssr_options.missing_antenna = options.missing_antenna;
+  gnss::SsrStates ssr(*store, &antennas, ssr_options);
+  std::unique_ptr<SsrFeed> ssr_feed;
+  if (use_ssr) {
+    auto opened = SsrFeed::open(options.ssr);
+    if (!opened.ok())
+      return opened.error();
+    ssr_feed = std::move(*opened);
+  }
   const gnss::BroadcastStates broadcast(*store);
   const gnss::SatelliteStateSource& states =
       options.sp3.empty() ? static_cast<const gnss::SatelliteStateSource&>(broadcast) : precise;
@@ -428,8 +449,9 @@ Result<RunSummary> run(const PosOptions& options) {
   header.other.emplace_back("smoothing", smoothing_on
                                              ? fmt::format("carrier, {:g} s", options.smoothing_s)
                                              : std::string("off"));
-  header.other.emplace_back(
-      "orbits", options.sp3.empty() ? std::string("broadcast") : std::string("precise (SP3)"));
+  header.other.emplace_back("orbits", !options.ssr.empty()  ? std::string("broadcast + SSR")
+                                      : options.sp3.empty() ? std::string("broadcast")
+                                                            : std::string("precise (SP3)"));
   auto writer = SolutionSink::open(
       options, header,
       differential ? std::optional<Eigen::Vector3d>(summary.base_position) : std::nullopt);
@@ -517,7 +539,8 @@ Result<RunSummary> run(const PosOptions& options) {
     ppp_config.receiver_antenna = rcv;
     summary.receiver_antenna = rcv != nullptr ? rcv->type : std::string();
     ppp_config.satellite_antennas = &antennas;
-    auto created = gnss::PppSolver::create(ppp_config, precise);
+    auto created = use_ssr ? gnss::PppSolver::create(ppp_config, ssr)
+                           : gnss::PppSolver::create(ppp_config, precise);
     if (!created.ok())
       return created.error();
     ppp = std::move(*created);
@@ -561,6 +584,8 @@ Result<RunSummary> run(const PosOptions& options) {
     ++summary.epochs;
     const auto t_solve = Clock::now();
     feed(epoch->time);
+    if (ssr_feed)
+      ssr_feed->advance(epoch->time, ssr);
     remove_excluded(*epoch, options.excluded);
     if (smoothing_on)
       smoother.apply(*epoch);  // not in rtk mode: code and phase stay raw
@@ -722,6 +747,17 @@ Result<RunSummary> run(const PosOptions& options) {
     }
   }
   summary.total_s = seconds_since(start);
+  if (ssr_feed) {
+    const SsrFeedCounts c = ssr_feed->counts();
+    const gnss::SsrCounts& k = ssr.counts();
+    summary.ssr_line = fmt::format(
+        "  ssr: {} files, {} messages ({} decode errors{}{}, {} bytes outside frames); lookups "
+        "refused: {} no orbit, {} no clock, {} stale orbit, {} stale clock, {} IOD SSR, {} no "
+        "ephemeris of the IOD, {} no antenna\n",
+        options.ssr.size(), c.messages, c.decode_errors, c.first_error.empty() ? "" : ": ",
+        c.first_error, c.dropped_bytes, k.no_orbit, k.no_clock, k.stale_orbit, k.stale_clock,
+        k.iod_ssr_mismatch, k.no_iod_match, k.no_antenna);
+  }
   return summary;
 }
 
@@ -737,6 +773,7 @@ std::string format_summary(const RunSummary& s, const PosOptions& options) {
         options.sp3.size(), options.clock.size(), options.antex.size(), s.precise_satellites,
         s.precise_antennas);
   }
+  out += s.ssr_line;
   out += fmt::format("  epochs: {}, solutions: {} ({:.1f} %)\n", s.epochs, s.solutions,
                      s.epochs > 0 ? 100.0 * static_cast<double>(s.solutions) / s.epochs : 0.0);
   for (std::size_t i = 1; i < s.by_status.size(); ++i) {

@@ -56,6 +56,12 @@ struct PosOptions {
   std::vector<std::string> sp3;
   std::vector<std::string> clock;
   std::vector<std::string> antex;
+  // SSR (--ssr, --mode ppp): RTCM 3 SSR files; satellite states from the
+  // broadcast ephemerides + these corrections (gnss::SsrStates) instead of
+  // SP3/clock; the ANTEX files still give the receiver antenna and the
+  // satellite offsets between the ionosphere-free phase centre the
+  // corrections give and the centre of mass PPP models.
+  std::vector<std::string> ssr;
   gnss::MissingAntenna missing_antenna = gnss::MissingAntenna::kReject;
   solution::PosFormat format;
   OutputFormat output_format = OutputFormat::kPos;
@@ -91,6 +97,7 @@ enum class InputKind : std::uint8_t { kObservation, kNavigation };
 
 struct RunSummary {
   std::string rover;
+  std::string ssr_line;  // --ssr: files, messages and refused lookups (empty without)
   std::string base;
   Eigen::Vector3d base_position = Eigen::Vector3d::Zero();
   bool base_position_from_header = false;
