@@ -49,7 +49,7 @@ if(GICI_REALDATA_SOURCES AND "realdata" IN_LIST GICI_TEST_ROOMS)
             DEPS gici_tool_pos gici_drivers_ubx gici_drivers_imu_log gici_drivers_rtcm3 gici_scenario
                  gici_alloc_counter LABELS realdata)
   # The gici-pos command-line tests run the real binary.
-  add_dependencies(gici_realdata_tests gici-pos gici-sim)
+  add_dependencies(gici_realdata_tests gici-pos gici-sim gici-ssr)
 endif()
 
 # gici-fw --profile and tools/profile-report (python3 + matplotlib from Debian).
