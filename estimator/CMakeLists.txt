@@ -2,7 +2,7 @@
 # no device code, no threads. One sub-library per part (gnss/, later ins/,
 # graph/, vision/) behind the gici_estimator umbrella.
 add_library(gici_estimator INTERFACE)
-foreach(part gnss graph ins timing)
+foreach(part gnss graph ins timing vision)
   gici_globbed_library(gici_estimator_${part} ${CMAKE_CURRENT_SOURCE_DIR}/${part}
     PUBLIC_DEPS gici_core)
   target_link_libraries(gici_estimator INTERFACE gici_estimator_${part})
@@ -17,3 +17,5 @@ target_link_libraries(gici_estimator_gnss PUBLIC gici_estimator_graph)
 target_link_libraries(gici_estimator_ins PUBLIC gici_estimator_graph)
 # RTK tight coupling (estimator/ins rtk_ins) is a motion model of the RTK solver.
 target_link_libraries(gici_estimator_ins PUBLIC gici_estimator_gnss)
+# The visual factors (estimator/vision) are residual blocks of the graph core.
+target_link_libraries(gici_estimator_vision PUBLIC gici_estimator_graph)

@@ -20,6 +20,9 @@ struct TestBlock {
 struct JacobianCheck {
   double max_abs_error = 0.0;  // analytic vs central differences, tangent space
   double max_abs_value = 0.0;  // largest analytic entry
+  // The same two figures per block, in the factor's block order.
+  std::vector<double> block_error;
+  std::vector<double> block_value;
 };
 
 // Compares the factor's Jacobians (converted to the tangent space with the
@@ -41,6 +44,8 @@ inline JacobianCheck check_jacobians(const ceres::CostFunction& factor,
   std::vector<double> r(static_cast<std::size_t>(rows));
   factor.Evaluate(params.data(), r.data(), jac_ptr.data());
   JacobianCheck check;
+  check.block_error.assign(blocks.size(), 0.0);
+  check.block_value.assign(blocks.size(), 0.0);
   for (std::size_t k = 0; k < blocks.size(); ++k) {
     const int ambient = static_cast<int>(blocks[k].x.size());
     const int tangent = tangent_size(blocks[k].kind, ambient);
@@ -69,8 +74,11 @@ inline JacobianCheck check_jacobians(const ceres::CostFunction& factor,
       for (int row = 0; row < rows; ++row) {
         const double numeric =
             (rp[static_cast<std::size_t>(row)] - rm[static_cast<std::size_t>(row)]) / (2.0 * h);
-        check.max_abs_error = std::max(check.max_abs_error, std::abs(numeric - analytic(row, i)));
+        const double error = std::abs(numeric - analytic(row, i));
+        check.max_abs_error = std::max(check.max_abs_error, error);
         check.max_abs_value = std::max(check.max_abs_value, std::abs(analytic(row, i)));
+        check.block_error[k] = std::max(check.block_error[k], error);
+        check.block_value[k] = std::max(check.block_value[k], std::abs(analytic(row, i)));
       }
     }
   }
