@@ -14,6 +14,7 @@
 #include <random>
 #include <vector>
 
+#include "gici/core/alloc_counter.hpp"
 #include "gici/core/constants.hpp"
 #include "gici/core/geodesy.hpp"
 #include "gici/estimator/graph/block_math.hpp"
@@ -442,6 +443,34 @@ TEST(Triangulation, GivenTooFewOrNonFiniteObservationsThenInvalidArgument) {
   s.xy[1].x() = NAN;
   EXPECT_EQ(triangulate(s.cameras, s.xy, TriangulationConfig{}).error().code(),
             Errc::kInvalidArgument);
+}
+
+TEST(VisualFactors, GivenArmedStorageWhenSetEvaluateAndTriangulateThenNothingAllocates) {
+  std::mt19937 rng(29);
+  const Scene s = random_scene(rng, Eigen::Vector3d::Zero());
+  const TriangulationScene t = ecef_scene(rng, 3);
+  ReprojectionFactor factor;
+  Blocks b = blocks_of(s, 0.05, 0.001);
+  auto ptr = b.pointers();
+  Eigen::Vector2d r;
+  std::array<double, 2 * 4> j4{};
+  std::array<double, 2 * 3> j3{};
+  std::array<double, 2> j1{};
+  std::array<double*, 8> jac = {j3.data(), j4.data(), j3.data(), j4.data(),
+                                j3.data(), j4.data(), j1.data(), j1.data()};
+  alloc::Mark mark;
+  const Status armed =
+      factor.set({Eigen::Vector2d(0.01, 0.02), Eigen::Vector2d(0.1, 0.0)},
+                 {Eigen::Vector2d(-0.02, 0.03), Eigen::Vector2d(0.2, 0.1)}, 0.0, kFocalPx, 1.0);
+  const bool evaluated = factor.Evaluate(ptr.data(), r.data(), jac.data());
+  const auto point = triangulate(t.cameras, t.xy, TriangulationConfig{});
+  const auto refused = triangulate(std::span(t.cameras).first(1), std::span(t.xy).first(1),
+                                   TriangulationConfig{});  // an error path
+  EXPECT_EQ(mark.thread_allocations(), 0U);
+  EXPECT_TRUE(armed.ok());
+  EXPECT_TRUE(evaluated);
+  EXPECT_TRUE(point.ok());
+  EXPECT_FALSE(refused.ok());
 }
 
 }  // namespace
