@@ -65,54 +65,55 @@ bool ReprojectionFactor::Evaluate(double const* const* parameters, double* resid
   const Eigen::Matrix3d r_bc = rotation_of(parameters[5]);
   const double rho = parameters[6][0];
   const double dt = parameters[7][0] - td0_s_;
-  if (!(rho > 0.0) || !std::isfinite(dt))
+  if (!(rho >= 0.0) || !std::isfinite(rho) || !std::isfinite(dt))
     return false;
 
+  // The point in camera j scaled by rho (proj() does not see the scale):
+  //   h = rho P_cj = R_bc^T (R_j^T (R_a (R_bc b + rho p_bc) + rho (p_a - p_j)) - rho p_bc)
+  // finite down to rho = 0, a point at infinity, where only rotations act.
+  // p_a - p_j is formed first: no 6e6 m ECEF coordinate of the landmark,
+  // whose rounding (1e-9 m) would show at short range.
   const Eigen::Vector3d bearing(anchor_.xy.x() + anchor_.velocity_per_s.x() * dt,
                                 anchor_.xy.y() + anchor_.velocity_per_s.y() * dt, 1.0);
-  const Eigen::Vector3d p_ca = bearing / rho;
-  const Eigen::Vector3d p_ba = r_bc * p_ca + p_bc;
-  const Eigen::Vector3d arm_a = r_a * p_ba;
-  // P_w - p_j, formed from the difference of the two ECEF positions first:
-  // no 6e6 m coordinate of the landmark itself, whose rounding (1e-9 m)
-  // would show at short range.
-  const Eigen::Vector3d d = arm_a + (p_a - p_j);
-  const Eigen::Vector3d u = r_j.transpose() * d - p_bc;
-  const Eigen::Vector3d p_cj = r_bc.transpose() * u;
-  if (!(p_cj.z() > kMinDepthM))
+  const Eigen::Vector3d bearing_b = r_bc * bearing;
+  const Eigen::Vector3d baseline = p_a - p_j;
+  const Eigen::Vector3d arm_a = r_a * (bearing_b + rho * p_bc);
+  const Eigen::Vector3d d = arm_a + rho * baseline;
+  const Eigen::Vector3d u = r_j.transpose() * d - rho * p_bc;
+  const Eigen::Vector3d h = r_bc.transpose() * u;
+  if (!(h.z() > kMinDepthM * rho) || !(h.z() > 0.0))  // P_cj.z = h.z / rho
     return false;
-  const double inv_z = 1.0 / p_cj.z();
+  const double inv_z = 1.0 / h.z();
   const Eigen::Vector2d z_td = observed_.xy + observed_.velocity_per_s * dt;
   Eigen::Map<Eigen::Vector2d> out(residuals);
-  out = scale_ * (Eigen::Vector2d(p_cj.x() * inv_z, p_cj.y() * inv_z) - z_td);
+  out = scale_ * (Eigen::Vector2d(h.x() * inv_z, h.y() * inv_z) - z_td);
   if (jacobians == nullptr)
     return true;
 
-  RowMajor2x3 a;  // scale * d proj / d P_cj
-  a << inv_z, 0.0, -p_cj.x() * inv_z * inv_z, 0.0, inv_z, -p_cj.y() * inv_z * inv_z;
+  RowMajor2x3 a;  // scale * d proj / d h
+  a << inv_z, 0.0, -h.x() * inv_z * inv_z, 0.0, inv_z, -h.y() * inv_z * inv_z;
   a *= scale_;
   const RowMajor2x3 a_c = a * r_bc.transpose();  // d r / d u
-  const RowMajor2x3 m = a_c * r_j.transpose();   // d r / d P_w
-  const RowMajor2x3 m_a = m * r_a;               // d r / d P_ba
-  const RowMajor2x3 m_ac = m_a * r_bc;           // d r / d p_ca
+  const RowMajor2x3 m = a_c * r_j.transpose();   // d r / d d
+  const RowMajor2x3 m_a = m * r_a;
   if (jacobians[0] != nullptr)
-    Eigen::Map<RowMajor2x3>{jacobians[0]} = m;
-  if (jacobians[1] != nullptr)  // Exp(theta) R_a P_ba ~ R_a P_ba - [R_a P_ba]x theta
+    Eigen::Map<RowMajor2x3>{jacobians[0]} = rho * m;
+  if (jacobians[1] != nullptr)  // Exp(theta) R_a x ~ R_a x - [R_a x]x theta
     attitude_jacobian(parameters[1], -m * skew(arm_a), jacobians[1]);
   if (jacobians[2] != nullptr)
-    Eigen::Map<RowMajor2x3>{jacobians[2]} = -m;
+    Eigen::Map<RowMajor2x3>{jacobians[2]} = -rho * m;
   if (jacobians[3] != nullptr)  // R_j^T Exp(-theta) d ~ R_j^T (d + [d]x theta)
     attitude_jacobian(parameters[3], m * skew(d), jacobians[3]);
   if (jacobians[4] != nullptr)
-    Eigen::Map<RowMajor2x3>{jacobians[4]} = m_a - a_c;
-  if (jacobians[5] != nullptr)  // R_bc enters P_ba and the final camera rotation
-    attitude_jacobian(parameters[5], -m_a * skew(r_bc * p_ca) + a_c * skew(u), jacobians[5]);
+    Eigen::Map<RowMajor2x3>{jacobians[4]} = rho * (m_a - a_c);
+  if (jacobians[5] != nullptr)  // R_bc turns the bearing and the final camera axes
+    attitude_jacobian(parameters[5], -m_a * skew(bearing_b) + a_c * skew(u), jacobians[5]);
   if (jacobians[6] != nullptr)
-    Eigen::Map<Eigen::Vector2d>{jacobians[6]} = m_ac * (-p_ca / rho);
+    Eigen::Map<Eigen::Vector2d>{jacobians[6]} = m_a * p_bc + m * baseline - a_c * p_bc;
   if (jacobians[7] != nullptr) {
     const Eigen::Vector3d d_bearing(anchor_.velocity_per_s.x(), anchor_.velocity_per_s.y(), 0.0);
     Eigen::Map<Eigen::Vector2d>{jacobians[7]} =
-        m_ac * (d_bearing / rho) - scale_ * observed_.velocity_per_s;
+        m_a * (r_bc * d_bearing) - scale_ * observed_.velocity_per_s;
   }
   return true;
 }

@@ -177,7 +177,7 @@ TEST(ReprojectionFactor, GivenAConsistentConfigurationInEcefThenTheResidualIsZer
   }
 }
 
-TEST(ReprojectionFactor, GivenBadInputThenSetRefusesAndEvaluateFailsBehindTheCamera) {
+TEST(ReprojectionFactor, GivenBadInputThenSetRefusesAndEvaluateFailsBehindEitherCamera) {
   ReprojectionFactor factor;
   EXPECT_EQ(factor.set({}, {}, 0.0, kFocalPx, 0.0).error().code(), Errc::kInvalidArgument);
   EXPECT_EQ(factor.set({}, {Eigen::Vector2d(NAN, 0.0), {}}, 0.0, kFocalPx, 1.0).error().code(),
@@ -194,11 +194,55 @@ TEST(ReprojectionFactor, GivenBadInputThenSetRefusesAndEvaluateFailsBehindTheCam
   Eigen::Vector2d r;
   EXPECT_TRUE(factor.Evaluate(ptr.data(), r.data(), nullptr));
   EXPECT_LT(r.norm(), 1e-12);
-  b.rho = 0.0;
+  b.rho = -0.01;
   EXPECT_FALSE(factor.Evaluate(ptr.data(), r.data(), nullptr));
   b.rho = 0.1;
   b.p_j = {0.0, 0.0, 20.0};
   EXPECT_FALSE(factor.Evaluate(ptr.data(), r.data(), nullptr));
+}
+
+TEST(ReprojectionFactor, GivenALandmarkAtInfinityThenOnlyTheRotationsActAndJacobiansHoldNearIt) {
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 10; ++trial) {
+    const Scene s = random_scene(rng, Eigen::Vector3d::Zero());
+    const CameraPose ca = camera_pose(s.p_a, s.r_a, s.p_bc, s.r_bc);
+    const CameraPose cj = camera_pose(s.p_j, s.r_j, s.p_bc, s.r_bc);
+    const Eigen::Vector2d xa = project(ca, s.landmark_w);
+    // rho = 0: the direction R_c_j^T R_w_ca b, whatever the translations.
+    const Eigen::Vector3d dir =
+        cj.r_w_c.transpose() * ca.r_w_c * Eigen::Vector3d(xa.x(), xa.y(), 1);
+    if (dir.z() <= 0.1)
+      continue;
+    ReprojectionFactor factor;
+    ASSERT_TRUE(factor.set({xa, {}}, {dir.head<2>() / dir.z(), {}}, 0.0, kFocalPx, 1.0).ok());
+    Blocks b = blocks_of(s, 0.0, 0.0);
+    auto ptr = b.pointers();
+    Eigen::Vector2d r;
+    ASSERT_TRUE(factor.Evaluate(ptr.data(), r.data(), nullptr));
+    EXPECT_LT(r.norm(), 1e-9) << "trial " << trial;
+    // A kilometre away (rho 1e-3), steps of 1e-6 stay on the positive side.
+    b.rho = 1e-3;
+    using V = std::vector<double>;
+    const auto check =
+        graph::testing::check_jacobians(factor,
+                                        {{BlockKind::kVector, V(b.p_a.begin(), b.p_a.end())},
+                                         {BlockKind::kQuaternion, V(b.q_a.begin(), b.q_a.end())},
+                                         {BlockKind::kVector, V(b.p_j.begin(), b.p_j.end())},
+                                         {BlockKind::kQuaternion, V(b.q_j.begin(), b.q_j.end())},
+                                         {BlockKind::kVector, V(b.p_bc.begin(), b.p_bc.end())},
+                                         {BlockKind::kQuaternion, V(b.q_bc.begin(), b.q_bc.end())},
+                                         {BlockKind::kVector, V{b.rho}},
+                                         {BlockKind::kVector, V{b.td}}},
+                                        1e-6);
+    // The translations' blocks shrink with rho (1e-3 here) and td's is zero
+    // (no feature velocity), so each block is held to 1e-6 of its largest
+    // entry plus the central difference's rounding floor, eps f |proj| / h
+    // = 2.2e-16 * 460 * ~1 / 2e-6 = 5e-8.
+    for (std::size_t k = 0; k < check.block_error.size(); ++k)
+      EXPECT_LT(check.block_error[k], 1e-6 * check.block_value[k] + 1e-7)
+          << "trial " << trial << " block " << k;
+  }
 }
 
 // Simulation of the camera's latency: a vehicle drives forward at 3 m/s

@@ -13,7 +13,9 @@
 //   P_w  = R_a (R_bc b(td) / rho + p_bc) + p_a
 //   P_cj = R_bc^T (R_j^T (P_w - p_j) - p_bc)
 //   r    = f / sigma_px * (proj(P_cj) - z_j(td)),  proj(P) = (P_x / P_z, P_y / P_z)
-// with f the focal length in pixels (sigma is in pixels).
+// with f the focal length in pixels (sigma is in pixels). It is evaluated as
+// proj(rho P_cj), which stays finite at rho = 0 (a point at infinity, seen
+// through the rotations only): far points need no special case.
 //
 // Time offset td (Qin and Shen 2018, online temporal calibration): an image
 // stamped t was exposed at t - td on the IMU clock, and its keyframe state
@@ -33,8 +35,8 @@
 // Quaternions are [w, x, y, z] with the graph's left perturbation
 // (block_math.hpp); each block may be held constant. Jacobians are analytic,
 // in the ambient form Ceres expects. Evaluate() fails (returns false) for
-// rho <= 0 or a point not in front of camera j, so the solver refuses such a
-// step. set() re-arms the factor without allocating.
+// rho < 0 (behind the anchor) or a point less than kMinDepthM in front of
+// camera j, so the solver refuses such a step. set() re-arms the factor without allocating.
 #pragma once
 
 #include <ceres/cost_function.h>
