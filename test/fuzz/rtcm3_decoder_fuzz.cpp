@@ -6,7 +6,8 @@
 // mutations reach the message decoders): at each 0xD3 the 10-bit length
 // delimits a payload, which goes to the stream decoder and to each
 // message-level decoder. The input is also framed properly and decoded, and
-// every decoded epoch / ephemeris / station record is encoded again. Checks:
+// every decoded epoch / ephemeris / station record / SSR message is encoded
+// again (SSR: and decoded back). Checks:
 // no crash, no sanitizer report, every error message fits its buffer uncut,
 // counts stay consistent, decoded records stay within their capacities.
 #include <cstddef>
@@ -81,6 +82,15 @@ struct Handler : DecoderHandler {
       require(m.sats[i].num_phase_biases <= kSsrMaxBiases);
       require(is_valid(m.sats[i].sat));
     }
+    // Every value of a decoded SSR message came from a field: it encodes, and
+    // the encoding decodes to the same message number and satellites.
+    require(encode_ssr(m, out).ok());
+    static SsrMessage again;  // large record: off the fuzzer's stack
+    require(decode_ssr(out.payload(), m.header.epoch, again).ok());
+    require(again.header.message_number == m.header.message_number);
+    require(again.num_sats == m.num_sats);
+    for (std::size_t i = 0; i < m.num_sats; ++i)
+      require(again.sats[i].sat == m.sats[i].sat);
   }
 };
 
