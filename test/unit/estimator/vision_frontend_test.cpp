@@ -74,6 +74,21 @@ cv::Matx33d rotation_homography(const PinholeRadtan& c, const Eigen::Matrix3d& r
   return out;
 }
 
+// A yaw of the camera by `deg` between two frames: the rotation R_cur_prev and
+// the frame `a` seen after it (the homography K R K^-1 of the ideal camera).
+struct Turn {
+  Eigen::Matrix3d r;
+  cv::Matx33d h;
+  cv::Mat image;
+};
+Turn yaw_view(const PinholeRadtan& cam, const cv::Mat& a, double deg) {
+  Turn t;
+  t.r = Eigen::AngleAxisd(deg * kPi / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  t.h = rotation_homography(cam, t.r);
+  cv::warpPerspective(a, t.image, t.h, a.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT_101);
+  return t;
+}
+
 TEST(CameraModel, GivenARadtanLensWhenPixelsAreUndistortedThenTheyProjectBack) {
   PinholeRadtan c;
   c.k1 = -0.28;
@@ -192,11 +207,10 @@ TEST(VisualFrontend, GivenASubPixelShiftWhenTrackedThenEveryFeatureMovesByIt) {
 TEST(VisualFrontend, GivenAFastTurnWhenTheImuRotationIsGivenThenTheTracksSurviveIt) {
   const PinholeRadtan cam = camera752();
   const cv::Mat a = texture(752, 480, 2);
-  const Eigen::Matrix3d r =
-      Eigen::AngleAxisd(12.0 * kPi / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  const cv::Matx33d h = rotation_homography(cam, r);
-  cv::Mat b;
-  cv::warpPerspective(a, b, h, a.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT_101);
+  const Turn turn = yaw_view(cam, a, 12.0);
+  const Eigen::Matrix3d& r = turn.r;
+  const cv::Matx33d& h = turn.h;
+  const cv::Mat& b = turn.image;
   int tracked[2] = {0, 0};
   double worst[2] = {0.0, 0.0};
   std::vector<double> errors;
@@ -286,11 +300,10 @@ TEST(VisualFrontend, GivenAStillCameraWhenFramesRepeatThenNothingDriftsOrIsRejec
 TEST(VisualFrontend, GivenAnObjectMovingAgainstTheSceneWhenTrackedThenRansacRejectsIt) {
   const PinholeRadtan cam = camera752();
   const cv::Mat a = texture(752, 480, 4);
-  const Eigen::Matrix3d r =
-      Eigen::AngleAxisd(2.0 * kPi / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  const cv::Matx33d h = rotation_homography(cam, r);
-  cv::Mat b;
-  cv::warpPerspective(a, b, h, a.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT_101);
+  const Turn view2 = yaw_view(cam, a, 2.0);
+  const Eigen::Matrix3d& r = view2.r;
+  const cv::Matx33d& h = view2.h;
+  cv::Mat b = view2.image.clone();  // the object is pasted into it
   const cv::Rect patch(260, 120, 240, 220);
   cv::Mat moved;
   cv::warpPerspective(shifted(a, -5.0, 4.0), moved, h, a.size(), cv::INTER_LINEAR,
