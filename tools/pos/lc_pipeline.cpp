@@ -45,13 +45,13 @@ bool in_outage(const std::vector<std::pair<double, double>>& outages, double t) 
   return false;
 }
 
-// --mode rtk-tc: the RTK pipeline with the INS as its motion model.
+// --mode rtk-tc (and rtd-tc, code only): the RTK pipeline with the INS as its motion model.
 Result<LcSummary> run_rtk_tc(const LcOptions& options, std::vector<ImuSample>& imu,
                              bool counter_stamped, Clock::time_point start, LcSummary& summary) {
   if (!options.imu_time_offset_s && counter_stamped)
     return make_error(Errc::kInvalidArgument,
-                      "{}: --mode rtk-tc needs --imu-time-offset for a counter-stamped IMU log",
-                      options.imu);
+                      "{}: --mode {} needs --imu-time-offset for a counter-stamped IMU log",
+                      options.imu, options.spp.rtk.use_phase ? "rtk-tc" : "rtd-tc");
   summary.time_offset_s = options.imu_time_offset_s.value_or(0.0);
   const auto shift = Duration::from_seconds(summary.time_offset_s);
   for (ImuSample& s : imu)
@@ -659,11 +659,12 @@ std::string format_lc_summary(const LcSummary& s, const LcOptions& options) {
     }
   } else if (options.coupling == Coupling::kRtkTight) {
     out += fmt::format(
-        "RTK-TC: {} epochs, {} solutions ({} fixed, {} float); {} states joined by the INS, {} "
-        "epochs with too few DDs carried; INS {} samples, {} re-starts, alignment after {} "
-        "retries\n",
-        s.rtk.epochs, s.rtk.solutions, s.rtk.fixed, s.rtk.floated, s.rtk.rtk.motion_linked,
-        s.rtk.rtk.motion_bridged, s.rtk_ins.imu_samples, s.rtk_ins.restarts,
+        "{}: {} epochs, {} solutions ({} fixed, {} float); {} states joined by the INS, {} "
+        "epochs with too few DDs carried; {} code and {} phase outliers; INS {} samples, {} "
+        "re-starts, alignment after {} retries\n",
+        options.spp.rtk.use_phase ? "RTK-TC" : "RTD-TC (DD code and Doppler)", s.rtk.epochs, s.rtk.solutions, s.rtk.fixed, s.rtk.floated, s.rtk.rtk.motion_linked,
+        s.rtk.rtk.motion_bridged, s.rtk.rtk.code_outliers, s.rtk.rtk.phase_outliers,
+        s.rtk_ins.imu_samples, s.rtk_ins.restarts,
         s.rtk_ins.alignment_retries);
   } else if (options.coupling == Coupling::kSppTight) {
     out += fmt::format(

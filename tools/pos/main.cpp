@@ -171,16 +171,21 @@ int run_lc_mode(const LcArgs& lc, const gici::pos::PosArgs& args,
                 const std::vector<std::string>& inputs, const std::vector<std::string>& sp3,
                 const std::vector<std::string>& clk, const std::vector<std::string>& antex) {
   gici::pos::LcOptions o;
-  const bool tight = args.mode == "spp-tc" || args.mode == "rtk-tc" || args.mode == "ppp-tc";
+  const bool tight = args.mode == "spp-tc" || args.mode == "rtk-tc" || args.mode == "rtd-tc" ||
+                     args.mode == "ppp-tc";
   if (tight) {
     if (lc.imu.empty())
       return usage_error("--mode spp-tc needs --imu FILE");
     gici::pos::PosArgs spp_args = args;
-    spp_args.mode = args.mode == "rtk-tc" ? "rtk" : args.mode == "ppp-tc" ? "ppp" : "spp";
+    spp_args.mode = args.mode == "rtk-tc" || args.mode == "rtd-tc" ? "rtk"
+                    : args.mode == "ppp-tc"                        ? "ppp"
+                                                                   : "spp";
     auto spp = gici::pos::to_options(spp_args);
     if (!spp.ok())
       return usage_error(spp.error().message());
     o.spp = *spp;
+    if (args.mode == "rtd-tc")
+      o.spp.rtk.use_phase = false;  // the RTK graph on DD code and Doppler alone
     if (!inputs.empty())
       o.spp.inputs = inputs;
     if (!sp3.empty())
@@ -191,7 +196,7 @@ int run_lc_mode(const LcArgs& lc, const gici::pos::PosArgs& args,
       o.spp.antex = antex;
     if (o.spp.inputs.empty())
       return usage_error("--mode " + args.mode + " needs the observation and navigation files");
-    o.coupling = args.mode == "rtk-tc"   ? gici::pos::Coupling::kRtkTight
+    o.coupling = args.mode == "rtk-tc" || args.mode == "rtd-tc" ? gici::pos::Coupling::kRtkTight
                  : args.mode == "ppp-tc" ? gici::pos::Coupling::kPppTight
                                          : gici::pos::Coupling::kSppTight;
     o.lc.tight_coupling = true;
@@ -310,12 +315,13 @@ int main(int argc, char** argv) {
          "IMU log with a GNSS solution file; options below) or spp-tc (GNSS/INS tight "
          "coupling of the IMU log with the pseudoranges and Dopplers of the observation "
          "files; the options of lc apply) or rtk-tc (the rtk pipeline with the IMU as the "
-         "RTK solver's motion model: DD code and phase on the INS states) or ppp (precise "
+         "RTK solver's motion model: DD code and phase on the INS states) or rtd-tc (the same "
+         "with DD code and Doppler only: code differential on the INS states) or ppp (precise "
          "point positioning, float, undifferenced and uncombined L1/L2 (Galileo E1/E5a) "
          "code and phase: needs --sp3, --clk and --antex; GPS and Galileo of --systems) or ppp-tc "
          "(the ppp pipeline with the IMU as the PPP filter's motion model: the PPP "
          "code and phase on the INS states; the options of lc apply)")
-      ->check(CLI::IsMember({"spp", "rtd", "rtk", "lc", "spp-tc", "rtk-tc", "ppp", "ppp-tc"}))
+      ->check(CLI::IsMember({"spp", "rtd", "rtk", "lc", "spp-tc", "rtk-tc", "rtd-tc", "ppp", "ppp-tc"}))
       ->capture_default_str();
   app.add_flag("--static", args.static_rover,
                "rtk, ppp: the rover does not move (static positioning); default kinematic");
@@ -418,7 +424,8 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
 
-  if (args.mode == "lc" || args.mode == "spp-tc" || args.mode == "rtk-tc" || args.mode == "ppp-tc")
+  if (args.mode == "lc" || args.mode == "spp-tc" || args.mode == "rtk-tc" ||
+      args.mode == "rtd-tc" || args.mode == "ppp-tc")
     return run_lc_mode(lc, args, inputs, sp3, clk, antex);
 
   auto options = gici::pos::to_options(args);

@@ -422,6 +422,7 @@ Result<RunSummary> run(const PosOptions& options) {
   header.program = "gici-pos (gici-fw " GICI_VERSION ")";
   header.input_files = options.inputs;
   header.pos_mode = options.mode == Mode::kRtd   ? "DGPS"
+                    : options.mode == Mode::kRtk && !options.rtk.use_phase ? "DGPS"
                     : options.mode == Mode::kRtk ? (options.rtk.kinematic ? "Kinematic" : "Static")
                     : options.mode == Mode::kPpp
                         ? (options.ppp.kinematic ? "PPP Kinematic" : "PPP Static")
@@ -434,7 +435,7 @@ Result<RunSummary> run(const PosOptions& options) {
     header.other.emplace_back("freqs", options.rtk.frequencies == 1   ? "L1/E1/B1I"
                                        : options.rtk.frequencies == 2 ? "L1+L2/E5b/B2I"
                                                                       : "L1+L2+L5/E5b+E5a/B2I+B3I");
-    header.other.emplace_back("amb res", options.rtk.ambiguity_resolution
+    header.other.emplace_back("amb res", options.rtk.ambiguity_resolution && options.rtk.use_phase
                                              ? "continuous, MLAMBDA, partial"
                                              : std::string("off"));
   } else if (options.mode == Mode::kPpp) {
@@ -629,8 +630,9 @@ Result<RunSummary> run(const PosOptions& options) {
         }
         NavSolution out;
         out.time = r->time;
-        out.quality =
-            r->status == gnss::RtkStatus::kFixed ? SolutionQuality::kFix : SolutionQuality::kFloat;
+        out.quality = r->status == gnss::RtkStatus::kFixed ? SolutionQuality::kFix
+                      : options.rtk.use_phase                 ? SolutionQuality::kFloat
+                                                              : SolutionQuality::kDgps;
         out.position_ecef_m = r->position_ecef_m;
         out.position_cov_ecef_m2 = r->position_cov_ecef_m2;
         out.velocity_ecef_m_s = r->velocity_ecef_m_s;

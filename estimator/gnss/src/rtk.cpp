@@ -67,23 +67,24 @@ Eigen::Vector3d pco_ecef(const RtkConfig::PcoTable& table, GnssSystem system, in
   return rotation_ecef_to_enu(at).transpose() * Eigen::Vector3d(d[0], d[1], d[2]);
 }
 
-bool usable(const SignalObs& s) noexcept {
-  return s.has(SignalObs::kHasCode) && s.has(SignalObs::kHasPhase) && s.pseudorange_m > 1e6 &&
-         s.pseudorange_m < 1e8 && s.carrier_cycles != 0.0;
+bool usable(const SignalObs& s, bool need_phase) noexcept {
+  if (!s.has(SignalObs::kHasCode) || s.pseudorange_m <= 1e6 || s.pseudorange_m >= 1e8)
+    return false;
+  return !need_phase || (s.has(SignalObs::kHasPhase) && s.carrier_cycles != 0.0);
 }
 
 // The rover and base signals of one band: the same attribute when both have
 // it, else the first usable one of each (phases of one band are aligned in
 // RINEX 3, so the attribute may differ).
-bool pick_pair(const SatObs& rover, const SatObs& base, int band, const SignalObs*& r,
-               const SignalObs*& b) noexcept {
+bool pick_pair(const SatObs& rover, const SatObs& base, int band, bool need_phase,
+               const SignalObs*& r, const SignalObs*& b) noexcept {
   r = nullptr;
   b = nullptr;
   for (const SignalObs& s : rover.view()) {
-    if (s.code.band != band || !usable(s))
+    if (s.code.band != band || !usable(s, need_phase))
       continue;
     const SignalObs* same = base.find(s.code);
-    if (same != nullptr && usable(*same)) {
+    if (same != nullptr && usable(*same, need_phase)) {
       r = &s;
       b = same;
       return true;
@@ -94,7 +95,7 @@ bool pick_pair(const SatObs& rover, const SatObs& base, int band, const SignalOb
   if (r == nullptr)
     return false;
   for (const SignalObs& s : base.view()) {
-    if (s.code.band == band && usable(s)) {
+    if (s.code.band == band && usable(s, need_phase)) {
       b = &s;
       return true;
     }
@@ -353,7 +354,7 @@ Result<RtkSolution> RtkSolver::update(const ObsEpoch& rover, const ObsEpoch& bas
       const SignalObs* first_r = nullptr;
       const SignalObs* first_b = nullptr;
       for (int slot = 0; slot < config_.frequencies && first_r == nullptr; ++slot) {
-        if (pick_pair(rs, *bs, band_of(system, slot), r1, b1)) {
+        if (pick_pair(rs, *bs, band_of(system, slot), config_.use_phase, r1, b1)) {
           first_r = r1;
           first_b = b1;
         }
@@ -393,7 +394,7 @@ Result<RtkSolution> RtkSolver::update(const ObsEpoch& rover, const ObsEpoch& bas
         const SignalObs* r = nullptr;
         const SignalObs* b = nullptr;
         const int band = band_of(system, slot);
-        if (!pick_pair(rs, *bs, band, r, b))
+        if (!pick_pair(rs, *bs, band, config_.use_phase, r, b))
           continue;
         const auto lambda = wavelength_m(system, band);
         if (!lambda.ok())
@@ -650,6 +651,15 @@ Result<RtkSolution> RtkSolver::update(const ObsEpoch& rover, const ObsEpoch& bas
         }
         rec.code = *rc;
         im.newest_residuals.push_back(*rc);
+        dd_code += rec.count - 1;
+        if (!config_.use_phase) {
+          for (int k = 0; k < rec.count; ++k)
+            sat_used[static_cast<std::size_t>(sat_index(
+                im.meas[static_cast<std::size_t>(rec.meas[static_cast<std::size_t>(k)])].sat))] =
+                true;
+          ++im.num_groups;
+          continue;
+        }
         // Phase.
         std::array<BlockId, kMaxDdGroupSize + 1> blocks{};
         blocks[0] = es.p;
@@ -676,7 +686,6 @@ Result<RtkSolution> RtkSolver::update(const ObsEpoch& rover, const ObsEpoch& bas
         }
         rec.phase = *rp;
         im.newest_residuals.push_back(*rp);
-        dd_code += rec.count - 1;
         dd_phase += rec.count - 1;
         ++im.num_groups;
       }
@@ -749,6 +758,8 @@ Result<RtkSolution> RtkSolver::update(const ObsEpoch& rover, const ObsEpoch& bas
             worst_phase = false;
           }
         }
+        if (rec.phase_factor == nullptr)
+          continue;  // code only
         for (int k = 0; k < rec.count; ++k) {
           const Meas& m = im.meas[static_cast<std::size_t>(rec.meas[static_cast<std::size_t>(k)])];
           amb[k] = g.values(im.ambiguity(m).block)[0];
@@ -766,7 +777,8 @@ Result<RtkSolution> RtkSolver::update(const ObsEpoch& rover, const ObsEpoch& bas
           }
         }
       }
-      if (worst_meas < 0 || round >= config_.max_outlier_rounds)
+      if (worst_meas < 0 || round >= (config_.use_phase ? config_.max_outlier_rounds
+                                                         : config_.code_only_outlier_rounds))
         break;
       Meas& bad = im.meas[static_cast<std::size_t>(worst_meas)];
       bad.excluded = true;
@@ -808,8 +820,9 @@ Result<RtkSolution> RtkSolver::update(const ObsEpoch& rover, const ObsEpoch& bas
   RtkAmbiguityInput input;
   input.graph = &g;
   input.position = es.p;
-  input.num_groups = im.num_groups;
-  for (int gi = 0; gi < im.num_groups; ++gi) {
+  // Code only: no ambiguity, the position's covariance alone.
+  input.num_groups = config_.use_phase ? im.num_groups : 0;
+  for (int gi = 0; gi < input.num_groups; ++gi) {
     const GroupRecord& rec = im.groups[static_cast<std::size_t>(gi)];
     RtkAmbiguityInput::Group& out = input.groups[static_cast<std::size_t>(gi)];
     out.count = rec.count;

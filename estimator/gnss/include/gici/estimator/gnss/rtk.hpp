@@ -78,6 +78,11 @@ struct RtkConfig {
   double phase_sigma_b_m = 0.003;
   double doppler_sigma_m_s = 0.1;
   bool use_doppler = true;
+  // false: code differential positioning (RTD) on the graph. DD code and the
+  // rover's Doppler only: no carrier phase, no ambiguities, no resolution
+  // (ambiguity_resolution is then ignored; every solution is float). With a
+  // motion model (the INS, rtk_ins.hpp) this is RTD tight coupling.
+  bool use_phase = true;
   // Graph.
   int window_size = 5;
   int max_iterations = 10;
@@ -98,6 +103,11 @@ struct RtkConfig {
   double phase_outlier_sigma = 4.0;
   double phase_outlier_min_m = 0.10;
   int max_outlier_rounds = 3;
+  // Code only (use_phase false): a removal costs no ambiguity, and an urban
+  // epoch can hold many reflected codes, so up to this many rounds (on the
+  // simulated urban drive RTD-TC's horizontal RMS is 9.5 m after 3 rounds,
+  // 0.58 m after 20; no epoch needed more).
+  int code_only_outlier_rounds = 20;
   // Ambiguity resolution.
   bool ambiguity_resolution = true;
   double fix_check_m = 0.10;  // largest DD phase residual of a fixed solution
