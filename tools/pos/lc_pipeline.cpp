@@ -662,10 +662,10 @@ std::string format_lc_summary(const LcSummary& s, const LcOptions& options) {
         "{}: {} epochs, {} solutions ({} fixed, {} float); {} states joined by the INS, {} "
         "epochs with too few DDs carried; {} code and {} phase outliers; INS {} samples, {} "
         "re-starts, alignment after {} retries\n",
-        options.spp.rtk.use_phase ? "RTK-TC" : "RTD-TC (DD code and Doppler)", s.rtk.epochs, s.rtk.solutions, s.rtk.fixed, s.rtk.floated, s.rtk.rtk.motion_linked,
+        options.spp.rtk.use_phase ? "RTK-TC" : "RTD-TC (DD code and Doppler)", s.rtk.epochs,
+        s.rtk.solutions, s.rtk.fixed, s.rtk.floated, s.rtk.rtk.motion_linked,
         s.rtk.rtk.motion_bridged, s.rtk.rtk.code_outliers, s.rtk.rtk.phase_outliers,
-        s.rtk_ins.imu_samples, s.rtk_ins.restarts,
-        s.rtk_ins.alignment_retries);
+        s.rtk_ins.imu_samples, s.rtk_ins.restarts, s.rtk_ins.alignment_retries);
   } else if (options.coupling == Coupling::kSppTight) {
     out += fmt::format(
         "SPP: {} epochs, {} solved ({} without an SPP solution); SPP alone written to {}\n",

@@ -197,8 +197,8 @@ int run_lc_mode(const LcArgs& lc, const gici::pos::PosArgs& args,
     if (o.spp.inputs.empty())
       return usage_error("--mode " + args.mode + " needs the observation and navigation files");
     o.coupling = args.mode == "rtk-tc" || args.mode == "rtd-tc" ? gici::pos::Coupling::kRtkTight
-                 : args.mode == "ppp-tc" ? gici::pos::Coupling::kPppTight
-                                         : gici::pos::Coupling::kSppTight;
+                 : args.mode == "ppp-tc"                        ? gici::pos::Coupling::kPppTight
+                                                                : gici::pos::Coupling::kSppTight;
     o.lc.tight_coupling = true;
   } else if (lc.imu.empty() || lc.gnss.empty()) {
     return usage_error("--mode lc needs --imu FILE and --gnss-solution FILE");
@@ -321,7 +321,8 @@ int main(int argc, char** argv) {
          "code and phase: needs --sp3, --clk and --antex; GPS and Galileo of --systems) or ppp-tc "
          "(the ppp pipeline with the IMU as the PPP filter's motion model: the PPP "
          "code and phase on the INS states; the options of lc apply)")
-      ->check(CLI::IsMember({"spp", "rtd", "rtk", "lc", "spp-tc", "rtk-tc", "rtd-tc", "ppp", "ppp-tc"}))
+      ->check(
+          CLI::IsMember({"spp", "rtd", "rtk", "lc", "spp-tc", "rtk-tc", "rtd-tc", "ppp", "ppp-tc"}))
       ->capture_default_str();
   app.add_flag("--static", args.static_rover,
                "rtk, ppp: the rover does not move (static positioning); default kinematic");

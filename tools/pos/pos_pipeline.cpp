@@ -421,7 +421,7 @@ Result<RunSummary> run(const PosOptions& options) {
   solution::PosHeader header;
   header.program = "gici-pos (gici-fw " GICI_VERSION ")";
   header.input_files = options.inputs;
-  header.pos_mode = options.mode == Mode::kRtd   ? "DGPS"
+  header.pos_mode = options.mode == Mode::kRtd                             ? "DGPS"
                     : options.mode == Mode::kRtk && !options.rtk.use_phase ? "DGPS"
                     : options.mode == Mode::kRtk ? (options.rtk.kinematic ? "Kinematic" : "Static")
                     : options.mode == Mode::kPpp
@@ -631,8 +631,8 @@ Result<RunSummary> run(const PosOptions& options) {
         NavSolution out;
         out.time = r->time;
         out.quality = r->status == gnss::RtkStatus::kFixed ? SolutionQuality::kFix
-                      : options.rtk.use_phase                 ? SolutionQuality::kFloat
-                                                              : SolutionQuality::kDgps;
+                      : options.rtk.use_phase              ? SolutionQuality::kFloat
+                                                           : SolutionQuality::kDgps;
         out.position_ecef_m = r->position_ecef_m;
         out.position_cov_ecef_m2 = r->position_cov_ecef_m2;
         out.velocity_ecef_m_s = r->velocity_ecef_m_s;

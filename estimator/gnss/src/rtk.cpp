@@ -778,7 +778,7 @@ Result<RtkSolution> RtkSolver::update(const ObsEpoch& rover, const ObsEpoch& bas
         }
       }
       if (worst_meas < 0 || round >= (config_.use_phase ? config_.max_outlier_rounds
-                                                         : config_.code_only_outlier_rounds))
+                                                        : config_.code_only_outlier_rounds))
         break;
       Meas& bad = im.meas[static_cast<std::size_t>(worst_meas)];
       bad.excluded = true;
