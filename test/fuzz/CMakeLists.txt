@@ -241,7 +241,7 @@ gici_fuzzer(scenario_yaml_fuzz
           ${CMAKE_SOURCE_DIR}/host/sim/scenario/src/scene.cpp
           ${CMAKE_SOURCE_DIR}/host/sim/scenario/src/defaults.cpp
   INCLUDES ${CMAKE_SOURCE_DIR}/host/sim/scenario/include ${CMAKE_SOURCE_DIR}/estimator/ins/include
-           ${CMAKE_SOURCE_DIR}/estimator/gnss/include
+           ${CMAKE_SOURCE_DIR}/estimator/gnss/include ${CMAKE_SOURCE_DIR}/estimator/vision/include
   DEPS gici_core
   SEED_FILES scenario_seed.yaml)
 
@@ -267,6 +267,16 @@ gici_fuzzer(camera_times_fuzz
   INCLUDES ${CMAKE_SOURCE_DIR}/host/replay/include
   DEPS gici_core
   SEED_FILES camera_times_seed.csv)
+
+# The simulated camera's feature list and landmark field (features.csv,
+# landmarks.csv, written by gici-sim --landmarks). No such file exists in the
+# shared data: the seeds are excerpts of gici-sim's output,
+# test/fuzz/camera_features_seed.csv and camera_landmarks_seed.csv.
+gici_fuzzer(camera_features_fuzz
+  SOURCES camera_features_fuzz.cpp ${CMAKE_SOURCE_DIR}/host/sim/scenario/src/camera_files.cpp
+  INCLUDES ${CMAKE_SOURCE_DIR}/host/sim/scenario/include
+  DEPS gici_core
+  SEED_FILES camera_features_seed.csv camera_landmarks_seed.csv)
 
 # gici-fw recording folder manifests (replay.yaml). No manifest exists in the
 # shared data: the seed is the documented key set, test/fuzz/replay_manifest_seed.yaml.

@@ -19,7 +19,7 @@ data="${GICI_SHARED_DATA_DIR:-${root}/../shared/data}"
 seconds="${FUZZ_SECONDS:-60}"
 max_len="${FUZZ_MAX_LEN:-16384}"
 fuzz_seed="${FUZZ_SEED:-1}"
-targets=(oem4_framer_fuzz oem4_logs_fuzz rtcm3_framer_fuzz rtcm3_decoder_fuzz rinex_obs_fuzz rinex_nav_fuzz crinex_fuzz products_sp3_fuzz products_clock_fuzz products_antex_fuzz products_sinex_fuzz products_bias_sinex_fuzz solution_pos_fuzz solution_nmea_fuzz ntrip_response_fuzz ubx_decoder_fuzz pos_config_fuzz ambiguity_fuzz cycle_slip_fuzz imu_log_fuzz bmi088_fifo_fuzz imu_gici_csv_fuzz scenario_yaml_fuzz nav_export_fuzz replay_manifest_fuzz camera_times_fuzz)
+targets=(oem4_framer_fuzz oem4_logs_fuzz rtcm3_framer_fuzz rtcm3_decoder_fuzz rinex_obs_fuzz rinex_nav_fuzz crinex_fuzz products_sp3_fuzz products_clock_fuzz products_antex_fuzz products_sinex_fuzz products_bias_sinex_fuzz solution_pos_fuzz solution_nmea_fuzz ntrip_response_fuzz ubx_decoder_fuzz pos_config_fuzz ambiguity_fuzz cycle_slip_fuzz imu_log_fuzz bmi088_fifo_fuzz imu_gici_csv_fuzz scenario_yaml_fuzz nav_export_fuzz replay_manifest_fuzz camera_times_fuzz camera_features_fuzz)
 
 export CC=clang-14 CXX=clang++-14
 # -Wno-unknown-warning-option: the project's GCC warning -Wshadow=local is unknown to clang.

@@ -54,6 +54,10 @@ int main(int argc, char** argv) {
   app.add_option("--camera-rate", camera_rate_hz,
                  "camera frames (Hz, 1..40): camera.csv and replay.yaml for gici-fw; 0: none "
                  "(default)");
+  bool landmarks = false;
+  app.add_flag("--landmarks", landmarks,
+               "with a camera: landmarks.csv and features.csv, and gici-fw renders the landmarks "
+               "(camera.landmarks: true)");
   app.add_flag("--noise-free", noise_free,
                "no IMU errors, no GNSS noise, multipath or cycle slips (atmosphere kept)");
   app.add_flag("--print-config", print, "print the resolved scenario YAML and exit");
@@ -100,6 +104,8 @@ int main(int argc, char** argv) {
   }
   if (camera_rate_hz >= 0.0)
     config->camera_rate_hz = camera_rate_hz;
+  if (landmarks)
+    config->camera.landmarks = true;
   if (noise_free) {
     config->imu.enabled = false;
     config->gnss.noise = false;

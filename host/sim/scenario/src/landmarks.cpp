@@ -136,4 +136,22 @@ Status render_landmarks(const vision::PinholeRadtan& camera, const CameraMount& 
   return Status::success();
 }
 
+void observe_landmarks(const vision::PinholeRadtan& camera, const CameraMount& mount,
+                       const RenderConfig& config, std::span<const Landmark> landmarks,
+                       const TruthState& body, std::vector<VisibleLandmark>& seen) {
+  seen.clear();
+  const Eigen::Matrix3d r_ec = body.r_eb * mount.r_bc;
+  const Eigen::Vector3d p_ec = body.p_ecef_m + body.r_eb * mount.p_bc_m;
+  for (const Landmark& l : landmarks) {
+    const Eigen::Vector3d p_c = r_ec.transpose() * (l.p_ecef_m - p_ec);
+    if (p_c.z() < config.min_depth_m || p_c.z() > config.max_depth_m)
+      continue;
+    if (std::abs(p_c.x()) > 1.5 * p_c.z() || std::abs(p_c.y()) > 1.5 * p_c.z())
+      continue;
+    const Eigen::Vector2d px = camera.project(p_c);
+    if (camera.inside(px))
+      seen.push_back(VisibleLandmark{l.id, px, p_c.z(), 0.0});
+  }
+}
+
 }  // namespace gici::scenario

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <span>
 
 #include <fmt/format.h>
 
@@ -11,7 +12,9 @@
 #include "gici/estimator/gnss/ephemeris_store.hpp"
 #include "gici/rinex/nav_reader.hpp"
 #include "gici/rinex/writer.hpp"
+#include "gici/scenario/camera_files.hpp"
 #include "gici/scenario/products.hpp"
+#include "gici/scenario/random.hpp"
 #include "gici/solution/pos_file.hpp"
 
 namespace gici::scenario {
@@ -69,6 +72,87 @@ rinex::ObsHeader obs_header(const std::vector<SignalSet>& sets, const std::strin
   return h;
 }
 
+Status check_camera_scene(const ScenarioConfig& config) {
+  const CameraSceneConfig& c = config.camera;
+  if (!c.landmarks)
+    return Status::success();
+  if (config.camera_rate_hz <= 0.0)
+    return make_error(Errc::kInvalidArgument,
+                      "camera landmarks need a camera rate (camera rate_hz > 0)");
+  GICI_RETURN_IF_ERROR(c.intrinsics.validate());
+  const Eigen::Matrix3d& r = c.mount.r_bc;
+  if (!((r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-6 &&
+        r.determinant() > 0.0))
+    return make_error(Errc::kInvalidArgument,
+                      "camera mount r_bc is not a rotation (orthonormal to 1e-6, determinant +1)");
+  if (!(c.min_depth_m > 0.0 && c.max_depth_m > c.min_depth_m))
+    return make_error(Errc::kOutOfRange, "camera depth range [{}, {}] m: need 0 < min < max",
+                      c.min_depth_m, c.max_depth_m);
+  if (!(c.pixel_sigma_px >= 0.0 && c.pixel_sigma_px <= 10.0))
+    return make_error(Errc::kOutOfRange, "camera pixel_sigma_px {} outside 0 .. 10 px",
+                      c.pixel_sigma_px);
+  if (!(std::abs(c.td_s) <= 0.5))
+    return make_error(Errc::kOutOfRange, "camera td_s {} outside -0.5 .. 0.5 s", c.td_s);
+  return Status::success();
+}
+
+// landmarks.csv and features.csv (camera_files.hpp): the field along the
+// drive, and per frame every landmark seen from the truth pose at the
+// frame's stamp + td, its pixel with noise.
+Status write_camera_scene(const ScenarioConfig& config, const Trajectory& tr,
+                          std::span<const GpsTime> stamps, const std::string& landmarks_path,
+                          const std::string& features_path) {
+  const CameraSceneConfig& c = config.camera;
+  auto field = make_landmark_field(tr, c.field);
+  if (!field.ok())
+    return field.error();
+  auto lf = open_out(landmarks_path);
+  if (!lf.ok())
+    return lf.error();
+  std::string text = fmt::format("# gici-sim landmarks: the field along the drive, ECEF (m)\n{}\n",
+                                 kLandmarksHeader);
+  for (const Landmark& l : *field)
+    text += format_landmark_line(l);
+  GICI_RETURN_IF_ERROR(write_all(lf->get(), text, landmarks_path));
+
+  auto ff = open_out(features_path);
+  if (!ff.ok())
+    return ff.error();
+  text = fmt::format(
+      "# gici-sim features: every landmark seen per frame; stamp = exposure mid (GPS time), the "
+      "view at stamp + td ({} s); pixel noise {} px; pixel through the lens distortion, x, y its "
+      "normalised undistorted coordinates\n{}\n",
+      c.td_s, c.pixel_sigma_px, kFeaturesHeader);
+  RenderConfig visibility;
+  visibility.min_depth_m = c.min_depth_m;
+  visibility.max_depth_m = c.max_depth_m;
+  Rng rng(config.seed, "camera pixels");
+  std::vector<VisibleLandmark> seen;
+  seen.reserve(field->size());
+  for (std::size_t k = 0; k < stamps.size(); ++k) {
+    const double t_s = (stamps[k] - config.start).to_seconds() + c.td_s;
+    observe_landmarks(c.intrinsics, c.mount, visibility, *field, tr.at(t_s), seen);
+    for (const VisibleLandmark& v : seen) {
+      FeatureObservation o;
+      o.stamp = stamps[k];
+      o.frame = k;
+      o.id = v.id;
+      o.pixel = v.pixel;
+      if (c.pixel_sigma_px > 0.0) {
+        o.pixel.x() += rng.normal(c.pixel_sigma_px);
+        o.pixel.y() += rng.normal(c.pixel_sigma_px);
+      }
+      o.xy = c.intrinsics.undistort(o.pixel);
+      text += format_feature_line(o);
+    }
+    if (text.size() > (1U << 20)) {
+      GICI_RETURN_IF_ERROR(write_all(ff->get(), text, features_path));
+      text.clear();
+    }
+  }
+  return write_all(ff->get(), text, features_path);
+}
+
 }  // namespace
 
 Result<ScenarioSummary> run_scenario(const ScenarioConfig& config, const std::string& out_dir,
@@ -81,6 +165,7 @@ Result<ScenarioSummary> run_scenario(const ScenarioConfig& config, const std::st
   if (!(config.camera_exposure_ms >= 0.1 && config.camera_exposure_ms <= 20.0))
     return make_error(Errc::kOutOfRange, "camera exposure {} ms outside 0.1 .. 20 ms",
                       config.camera_exposure_ms);
+  GICI_RETURN_IF_ERROR(check_camera_scene(config));
   if (!(config.gnss_interval_s >= 0.05 && config.gnss_interval_s <= 60.0))
     return make_error(Errc::kOutOfRange, "gnss interval {} s outside 0.05 .. 60 s",
                       config.gnss_interval_s);
@@ -322,6 +407,8 @@ Result<ScenarioSummary> run_scenario(const ScenarioConfig& config, const std::st
         "gps_week,gps_tow_s\n",
         config.camera_rate_hz, config.camera_exposure_ms);
     const double last_s = tr.duration_s() - 1.0;  // the frame's readout inside the IMU log
+    const std::int64_t half_exposure_ns = std::llround(config.camera_exposure_ms * 0.5e6);
+    std::vector<GpsTime> stamps;  // exposure mid of each frame
     for (std::int64_t k = 0;; ++k) {
       const std::int64_t offset_ns = static_cast<std::int64_t>(
           std::llround(static_cast<double>(k) * 1e9 / config.camera_rate_hz));
@@ -329,8 +416,12 @@ Result<ScenarioSummary> run_scenario(const ScenarioConfig& config, const std::st
         break;
       const GpsTime t = t0 + Duration::from_ns(offset_ns);
       text += fmt::format("{},{:.9f}\n", t.week(), t.tow_s());
+      stamps.push_back(t + Duration::from_ns(half_exposure_ns));
     }
     GICI_RETURN_IF_ERROR(write_all(f->get(), text, path("camera.csv")));
+    if (config.camera.landmarks)
+      GICI_RETURN_IF_ERROR(
+          write_camera_scene(config, tr, stamps, path("landmarks.csv"), path("features.csv")));
     auto m = open_out(path("replay.yaml"));
     if (!m.ok())
       return m.error();

@@ -228,6 +228,25 @@ std::string format_scenario_yaml(const ScenarioConfig& c, const ImuDraws* draws)
   line("camera:");
   line(fmt::format("  rate_hz: {}", c.camera_rate_hz));
   line(fmt::format("  exposure_ms: {}", c.camera_exposure_ms));
+  const CameraSceneConfig& cs = c.camera;
+  line(fmt::format("  landmarks: {}", cs.landmarks));
+  const vision::PinholeRadtan& in = cs.intrinsics;
+  line(fmt::format(
+      "  intrinsics: {{width_px: {}, height_px: {}, fx: {}, fy: {}, cx: {}, cy: {}, "
+      "k1: {}, k2: {}, p1: {}, p2: {}}}",
+      in.width_px, in.height_px, in.fx, in.fy, in.cx, in.cy, in.k1, in.k2, in.p1, in.p2));
+  const Eigen::Matrix3d& r = cs.mount.r_bc;
+  line(fmt::format("  mount: {{r_bc: [{}, {}, {}], p_bc_m: {}}}", vec3(r.row(0).transpose()),
+                   vec3(r.row(1).transpose()), vec3(r.row(2).transpose()), vec3(cs.mount.p_bc_m)));
+  const LandmarkFieldConfig& lf = cs.field;
+  line(fmt::format(
+      "  field: {{seed: {}, spacing_m: {}, min_offset_m: {}, max_offset_m: {}, "
+      "min_height_m: {}, max_height_m: {}}}",
+      lf.seed, lf.spacing_m, lf.min_offset_m, lf.max_offset_m, lf.min_height_m, lf.max_height_m));
+  line(fmt::format("  min_depth_m: {}", cs.min_depth_m));
+  line(fmt::format("  max_depth_m: {}", cs.max_depth_m));
+  line(fmt::format("  pixel_sigma_px: {}", cs.pixel_sigma_px));
+  line(fmt::format("  td_s: {}", cs.td_s));
   const GnssErrorConfig& g = c.gnss;
   line("gnss:");
   line(fmt::format("  interval_s: {}", c.gnss_interval_s));
@@ -320,8 +339,53 @@ Result<ScenarioConfig> parse_scenario_yaml(std::string_view text, std::string_vi
       }
     }
     if (const YAML::Node n = root["camera"]; n && r.error.ok()) {
-      r.keys(n, "camera", {"rate_hz", "exposure_ms"}) && r.get(n, "rate_hz", c.camera_rate_hz) &&
-          r.get(n, "exposure_ms", c.camera_exposure_ms);
+      CameraSceneConfig& cs = c.camera;
+      r.keys(n, "camera",
+             {"rate_hz", "exposure_ms", "landmarks", "intrinsics", "mount", "field", "min_depth_m",
+              "max_depth_m", "pixel_sigma_px", "td_s"}) &&
+          r.get(n, "rate_hz", c.camera_rate_hz) && r.get(n, "exposure_ms", c.camera_exposure_ms) &&
+          r.get(n, "landmarks", cs.landmarks) && r.get(n, "min_depth_m", cs.min_depth_m) &&
+          r.get(n, "max_depth_m", cs.max_depth_m) &&
+          r.get(n, "pixel_sigma_px", cs.pixel_sigma_px) && r.get(n, "td_s", cs.td_s);
+      if (const YAML::Node in = n["intrinsics"]; in && r.error.ok()) {
+        vision::PinholeRadtan& k = cs.intrinsics;
+        r.keys(in, "camera intrinsics",
+               {"width_px", "height_px", "fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2"}) &&
+            r.get(in, "width_px", k.width_px) && r.get(in, "height_px", k.height_px) &&
+            r.get(in, "fx", k.fx) && r.get(in, "fy", k.fy) && r.get(in, "cx", k.cx) &&
+            r.get(in, "cy", k.cy) && r.get(in, "k1", k.k1) && r.get(in, "k2", k.k2) &&
+            r.get(in, "p1", k.p1) && r.get(in, "p2", k.p2);
+      }
+      if (const YAML::Node m = n["mount"]; m && r.error.ok()) {
+        if (r.keys(m, "camera mount", {"r_bc", "p_bc_m"}) &&
+            r.get_vec3(m, "p_bc_m", cs.mount.p_bc_m)) {
+          if (const YAML::Node rows = m["r_bc"]; rows) {
+            if (!rows.IsSequence() || rows.size() != 3)
+              return make_error(Errc::kParse, "{}:{}: 'r_bc' must be 3 rows of 3 numbers", source,
+                                rows.Mark().line + 1);
+            for (std::size_t i = 0; i < 3 && r.error.ok(); ++i) {
+              YAML::Node holder;
+              holder["row"] = rows[i];
+              Eigen::Vector3d row = Eigen::Vector3d::Zero();
+              if (!rows[i].IsSequence() || rows[i].size() != 3)
+                return make_error(Errc::kParse, "{}:{}: 'r_bc' must be 3 rows of 3 numbers", source,
+                                  rows.Mark().line + 1);
+              r.get_vec3(holder, "row", row);
+              cs.mount.r_bc.row(static_cast<Eigen::Index>(i)) = row.transpose();
+            }
+          }
+        }
+      }
+      if (const YAML::Node f = n["field"]; f && r.error.ok()) {
+        LandmarkFieldConfig& lf = cs.field;
+        r.keys(f, "camera field",
+               {"seed", "spacing_m", "min_offset_m", "max_offset_m", "min_height_m",
+                "max_height_m"}) &&
+            r.get(f, "seed", lf.seed) && r.get(f, "spacing_m", lf.spacing_m) &&
+            r.get(f, "min_offset_m", lf.min_offset_m) &&
+            r.get(f, "max_offset_m", lf.max_offset_m) &&
+            r.get(f, "min_height_m", lf.min_height_m) && r.get(f, "max_height_m", lf.max_height_m);
+      }
     }
     if (const YAML::Node n = root["imu"]; n && r.error.ok()) {
       ImuErrorConfig& i = c.imu;

@@ -31,14 +31,10 @@
 
 #include "gici/core/result.hpp"
 #include "gici/estimator/vision/camera_model.hpp"
+#include "gici/scenario/camera_files.hpp"
 #include "gici/scenario/trajectory.hpp"
 
 namespace gici::scenario {
-
-struct Landmark {
-  std::uint32_t id = 0;
-  Eigen::Vector3d p_ecef_m = Eigen::Vector3d::Zero();
-};
 
 struct LandmarkFieldConfig {
   std::uint64_t seed = 1;
@@ -86,5 +82,13 @@ Status render_landmarks(const vision::PinholeRadtan& camera, const CameraMount& 
                         const RenderConfig& config, std::span<const Landmark> landmarks,
                         const TruthState& body, std::span<std::uint8_t> image,
                         std::uint32_t stride_bytes, std::vector<VisibleLandmark>* visible);
+
+// The landmarks the camera sees from `body` as point features (the feature
+// list): depth in [config.min_depth_m, config.max_depth_m] and the
+// projection inside the image (camera.inside); `pixel` is the exact
+// projection, half_px 0. `seen` is cleared first, in landmark order.
+void observe_landmarks(const vision::PinholeRadtan& camera, const CameraMount& mount,
+                       const RenderConfig& config, std::span<const Landmark> landmarks,
+                       const TruthState& body, std::vector<VisibleLandmark>& seen);
 
 }  // namespace gici::scenario

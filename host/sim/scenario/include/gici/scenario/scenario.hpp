@@ -19,6 +19,12 @@
 //                        times from the first epoch on; the replay manifest
 //                        naming every file, the exposure and the seed of the
 //                        MT9V034 model's test pattern (docs/formats.md)
+//   landmarks.csv,       with camera.landmarks (needs a camera rate): the
+//   features.csv         landmark field (ECEF) and the feature list, every
+//                        landmark seen in each frame (camera_files.hpp);
+//                        frame k's stamp is its exposure mid (camera.csv
+//                        start + exposure / 2), the view is the truth pose at
+//                        stamp + td_s through the mount and the intrinsics
 // Two runs of one configuration write identical bytes.
 #pragma once
 
@@ -34,10 +40,24 @@
 #include "gici/core/time.hpp"
 #include "gici/scenario/gnss_sim.hpp"
 #include "gici/scenario/imu_sim.hpp"
+#include "gici/scenario/landmarks.hpp"
 #include "gici/scenario/scene.hpp"
 #include "gici/scenario/trajectory.hpp"
 
 namespace gici::scenario {
+
+// The simulated camera's scene and feature list (scenario YAML camera:).
+struct CameraSceneConfig {
+  bool landmarks = false;            // landmarks.csv and features.csv
+  vision::PinholeRadtan intrinsics;  // MT9V034 752x480, pinhole-radtan
+  CameraMount mount;
+  LandmarkFieldConfig field;
+  double min_depth_m = 1.0;  // visibility: depth range
+  double max_depth_m = 60.0;
+  double pixel_sigma_px = 0.5;  // per axis, on the distorted pixel
+  // Camera-IMU time offset: the true exposure mid of a frame is its stamp + td_s.
+  double td_s = 0.0;
+};
 
 struct ScenarioConfig {
   std::uint64_t seed = 1;
@@ -55,6 +75,7 @@ struct ScenarioConfig {
   SceneProfile scene;           // the rover's; the base is always open sky
   double camera_rate_hz = 0.0;  // 0: no camera; else 1..40 (snapshot frames)
   double camera_exposure_ms = 4.0;
+  CameraSceneConfig camera;
 };
 
 // The default: a 5-minute drive near Kamakura (35.31 N, 139.53 E) at the
