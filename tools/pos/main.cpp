@@ -3,7 +3,8 @@
 //   gici-pos --mode spp -o out.pos ROVER.rnx NAV.rnx [NAV...]
 //   gici-pos --mode rtd [--base-position X,Y,Z] -o out.pos ROVER.rnx BASE.rnx NAV.rnx
 //   gici-pos --mode rtk [--static] [--base-position X,Y,Z] -o out.pos ROVER.rnx BASE.rnx NAV.rnx
-//   gici-pos --mode ppp [--static] --sp3 SP3 --clk CLK --antex ATX -o out.pos ROVER NAV
+//   gici-pos --mode ppp [--static] --sp3 SP3 --clk CLK --antex ATX [--bias BSX] -o out.pos ROVER
+//   NAV gici-pos --mode ppp-tc --imu IMU.csv --ssr SSR.rtcm3 --antex ATX -o out.pos ROVER NAV
 //   gici-pos --mode lc --imu IMU.csv --gnss-solution GNSS.pos -o out.pos [--outages ...]
 //   gici-pos -c job.yaml [overriding options] [INPUTS...]
 //
@@ -167,9 +168,32 @@ gici::Result<Eigen::Vector3d> parse_triplet(const std::string& text, const char*
   return v;
 }
 
+// The product files of the command line (they replace the configuration file's).
+struct ProductFiles {
+  std::vector<std::string> sp3;
+  std::vector<std::string> clk;
+  std::vector<std::string> antex;
+  std::vector<std::string> ssr;
+  std::vector<std::string> bias;
+};
+
+// The one place the product files reach the options, for every mode (ppp
+// and ppp-tc run the same PPP pipeline, pos::run).
+void apply_products(const ProductFiles& files, gici::pos::PosOptions& options) {
+  if (!files.sp3.empty())
+    options.sp3 = files.sp3;
+  if (!files.clk.empty())
+    options.clock = files.clk;
+  if (!files.antex.empty())
+    options.antex = files.antex;
+  if (!files.ssr.empty())
+    options.ssr = files.ssr;
+  if (!files.bias.empty())
+    options.bias = files.bias;
+}
+
 int run_lc_mode(const LcArgs& lc, const gici::pos::PosArgs& args,
-                const std::vector<std::string>& inputs, const std::vector<std::string>& sp3,
-                const std::vector<std::string>& clk, const std::vector<std::string>& antex) {
+                const std::vector<std::string>& inputs, const ProductFiles& products) {
   gici::pos::LcOptions o;
   const bool tight = args.mode == "spp-tc" || args.mode == "rtk-tc" || args.mode == "ppp-tc";
   if (tight) {
@@ -183,12 +207,7 @@ int run_lc_mode(const LcArgs& lc, const gici::pos::PosArgs& args,
     o.spp = *spp;
     if (!inputs.empty())
       o.spp.inputs = inputs;
-    if (!sp3.empty())
-      o.spp.sp3 = sp3;
-    if (!clk.empty())
-      o.spp.clock = clk;
-    if (!antex.empty())
-      o.spp.antex = antex;
+    apply_products(products, o.spp);
     if (o.spp.inputs.empty())
       return usage_error("--mode " + args.mode + " needs the observation and navigation files");
     o.coupling = args.mode == "rtk-tc"   ? gici::pos::Coupling::kRtkTight
@@ -361,19 +380,27 @@ int main(int argc, char** argv) {
                  "rtd, rtk: oldest base epoch used for a rover epoch (s)")
       ->check(CLI::Range(0.0, 3600.0))
       ->capture_default_str();
-  std::vector<std::string> sp3;
-  std::vector<std::string> clk;
-  std::vector<std::string> antex;
+  ProductFiles products;
+  std::vector<std::string>& sp3 = products.sp3;
+  std::vector<std::string>& clk = products.clk;
+  std::vector<std::string>& antex = products.antex;
   app.add_option("--sp3", sp3,
                  "Precise orbit file (SP3-c/d, plain or gzip; repeat for several days): "
                  "satellite states from it instead of the broadcast ephemerides")
       ->allow_extra_args(false);
-  std::vector<std::string> ssr;
+  std::vector<std::string>& ssr = products.ssr;
   app.add_option("--ssr", ssr,
-                 "ppp: RTCM 3 SSR file (orbit/clock corrections, e.g. from gici-ssr; "
+                 "ppp, ppp-tc: RTCM 3 SSR file (orbit/clock corrections, e.g. from gici-ssr; "
                  "repeatable): satellite states from the broadcast ephemerides + these "
                  "corrections instead of --sp3/--clk; --antex still gives the receiver antenna "
                  "and the satellite offsets")
+      ->allow_extra_args(false);
+  app.add_option("--bias", products.bias,
+                 "ppp, ppp-tc: Bias-SINEX file (plain or gzip; repeatable): satellite code "
+                 "biases (OSB, or DSB to the clocks' reference signals, e.g. C1C-C1W) subtracted "
+                 "from the pseudoranges and phase OSBs from the phases; a satellite whose signal "
+                 "has none (while others do) is left out, counted. With phase OSBs --ppp-ar's "
+                 "precondition holds. With --ssr the stream's own code biases are applied")
       ->allow_extra_args(false);
   app.add_option("--clk", clk,
                  "Precise clock file (RINEX clock; repeatable); without one the SP3 clocks")
@@ -389,9 +416,10 @@ int main(int argc, char** argv) {
                "ppp, ppp-tc: no phase wind-up correction (for data without it: gici-sim)");
   app.add_flag("--ppp-ar", args.ppp_ar,
                "ppp, ppp-tc: integer ambiguity resolution (between-satellite wide lane, then L1; "
-               "fixed epochs Q=1). Only for phase without satellite phase biases, e.g. gici-sim "
-               "data with its own products; with ordinary IGS clocks (no phase biases) the "
-               "ambiguities are not integers and it must stay off");
+               "fixed epochs Q=1). Only for phase without satellite phase biases (e.g. gici-sim "
+               "data with its own products) or with them taken off (--bias with phase OSBs); "
+               "with ordinary IGS clocks and no phase biases the ambiguities are not integers "
+               "and it must stay off");
   app.add_option("--missing-sat-antenna", args.missing_sat_antenna,
                  "With --sp3, a satellite without an ANTEX entry: reject (not used) or com "
                  "(used at its centre of mass)")
@@ -419,21 +447,14 @@ int main(int argc, char** argv) {
   }
 
   if (args.mode == "lc" || args.mode == "spp-tc" || args.mode == "rtk-tc" || args.mode == "ppp-tc")
-    return run_lc_mode(lc, args, inputs, sp3, clk, antex);
+    return run_lc_mode(lc, args, inputs, products);
 
   auto options = gici::pos::to_options(args);
   if (!options.ok())
     return usage_error(options.error().message());
   if (!inputs.empty())
     options->inputs = inputs;
-  if (!sp3.empty())
-    options->sp3 = sp3;
-  if (!clk.empty())
-    options->clock = clk;
-  if (!antex.empty())
-    options->antex = antex;
-  if (!ssr.empty())
-    options->ssr = ssr;
+  apply_products(products, *options);
   if (options->output.empty())
     return usage_error("no output file: give -o FILE (or 'output' in the configuration file)");
   if (options->inputs.empty())

@@ -11,7 +11,9 @@
 
 #include "gici/estimator/gnss/code_smoother.hpp"
 #include "gici/estimator/gnss/ephemeris_store.hpp"
+#include "gici/estimator/gnss/signal_bias_correction.hpp"
 #include "gici/products/antex.hpp"
+#include "gici/products/bias_sinex.hpp"
 #include "gici/products/clock_file.hpp"
 #include "gici/products/sp3.hpp"
 #include "gici/rinex/nav_reader.hpp"
@@ -358,7 +360,7 @@ Result<RunSummary> run(const PosOptions& options) {
   const bool use_ssr = !options.ssr.empty();
   if (use_ssr && (options.mode != Mode::kPpp || !options.sp3.empty() || !options.clock.empty()))
     return make_error(Errc::kInvalidArgument,
-                      "--ssr is for --mode ppp, in place of --sp3 and --clk");
+                      "--ssr is for --mode ppp and ppp-tc, in place of --sp3 and --clk");
   if (use_ssr && options.antex.empty() && options.missing_antenna == gnss::MissingAntenna::kReject)
     return make_error(Errc::kInvalidArgument,
                       "--ssr: the corrections give the antenna phase centre, PPP the centre of "
@@ -371,6 +373,28 @@ Result<RunSummary> run(const PosOptions& options) {
   if (options.sp3.empty() && !use_ssr && (!options.clock.empty() || !options.antex.empty()))
     return make_error(Errc::kInvalidArgument,
                       "clock or ANTEX files given without SP3 orbits (--sp3)");
+  if (!options.bias.empty() && options.mode != Mode::kPpp)
+    return make_error(Errc::kInvalidArgument, "--bias is for --mode ppp and ppp-tc");
+  if (!options.bias.empty() && use_ssr)
+    return make_error(Errc::kInvalidArgument,
+                      "--bias with --ssr: the stream's own code biases are the ones that match "
+                      "its clocks (they are applied); the Bias-SINEX files are for --sp3/--clk");
+  SignalBiasSet bias_set;
+  int bias_records = 0, bias_skipped = 0;
+  for (const std::string& path : options.bias) {
+    auto bsx = products::read_bias_sinex_file(path);
+    if (!bsx.ok())
+      return bsx.error();
+    for (const SignalBias& b : bsx->biases.entries())
+      bias_set.add(b);
+    bias_records += bsx->dsb + bsx->isb + bsx->osb;
+    bias_skipped += bsx->unsupported_records;
+  }
+  bias_set.finalize();
+  if (!options.bias.empty())
+    summary.bias_line = fmt::format(
+        "  biases: {} Bias-SINEX files, {} records ({} skipped: satellite or signal unknown)\n",
+        options.bias.size(), bias_records, bias_skipped);
   gnss::PreciseStatesOptions precise_options;
   precise_options.missing_antenna = options.missing_antenna;
   const gnss::PreciseStates precise(*orbit, options.clock.empty() ? nullptr : clocks.get(),
@@ -516,6 +540,8 @@ Result<RunSummary> run(const PosOptions& options) {
   }
   std::unique_ptr<gnss::PppSolver> ppp;
   AntennaSet receiver_antennas;
+  const gnss::SignalBiasCorrection bsx_biases(bias_set);
+  const gnss::SignalBiasCorrection ssr_biases(ssr);
   if (options.mode == Mode::kPpp) {
     gnss::PppConfig ppp_config = options.ppp;
     const rinex::ObsHeader& h = (*reader)->header();
@@ -539,6 +565,8 @@ Result<RunSummary> run(const PosOptions& options) {
     ppp_config.receiver_antenna = rcv;
     summary.receiver_antenna = rcv != nullptr ? rcv->type : std::string();
     ppp_config.satellite_antennas = &antennas;
+    ppp_config.signal_biases =
+        use_ssr ? &ssr_biases : (options.bias.empty() ? nullptr : &bsx_biases);
     auto created = use_ssr ? gnss::PppSolver::create(ppp_config, ssr)
                            : gnss::PppSolver::create(ppp_config, precise);
     if (!created.ok())
@@ -774,6 +802,7 @@ std::string format_summary(const RunSummary& s, const PosOptions& options) {
         s.precise_antennas);
   }
   out += s.ssr_line;
+  out += s.bias_line;
   out += fmt::format("  epochs: {}, solutions: {} ({:.1f} %)\n", s.epochs, s.solutions,
                      s.epochs > 0 ? 100.0 * static_cast<double>(s.solutions) / s.epochs : 0.0);
   for (std::size_t i = 1; i < s.by_status.size(); ++i) {
@@ -834,6 +863,18 @@ std::string format_summary(const RunSummary& s, const PosOptions& options) {
     out += fmt::format(
         "  ppp: outliers code {} phase {}; slip resets {}, gap resets {}, ambiguities added {}\n",
         c.code_outliers, c.phase_outliers, c.slip_resets, c.gap_resets, c.ambiguities_added);
+    if (!options.bias.empty() || !options.ssr.empty()) {
+      const gnss::SignalBiasCounts& b = c.biases;
+      using B = gnss::BiasApplied;
+      const auto n = [](const auto& a, B k) { return a[static_cast<std::size_t>(k)]; };
+      out += fmt::format(
+          "  ppp: signal biases (signal-epochs): code OSB {}, DSB {}, clock reference {}, SSR "
+          "{}, none {}, missing {}; phase OSB {}, none {}, missing {}; satellite-epochs left out "
+          "(a missing bias) {}\n",
+          n(b.code, B::kOsb), n(b.code, B::kDsb), n(b.code, B::kReference), n(b.code, B::kSsr),
+          n(b.code, B::kNone), n(b.code, B::kMissing), n(b.phase, B::kOsb), n(b.phase, B::kNone),
+          n(b.phase, B::kMissing), b.satellites_left_out);
+    }
     if (options.ppp.ambiguity_resolution)
       out += fmt::format(
           "  ppp-ar: fixed {} of {} solved epochs; attempts {}, wide lane not validated {}, L1 "

@@ -62,6 +62,11 @@ struct PosOptions {
   // satellite offsets between the ionosphere-free phase centre the
   // corrections give and the centre of mass PPP models.
   std::vector<std::string> ssr;
+  // Bias-SINEX files (--bias, --mode ppp / ppp-tc, with --sp3/--clk): the
+  // satellite code and phase biases taken off the observations
+  // (gnss::SignalBiasCorrection: OSB, or DSB to the clocks' reference
+  // signals). With --ssr the stream's own code biases are applied instead.
+  std::vector<std::string> bias;
   gnss::MissingAntenna missing_antenna = gnss::MissingAntenna::kReject;
   solution::PosFormat format;
   OutputFormat output_format = OutputFormat::kPos;
@@ -97,7 +102,8 @@ enum class InputKind : std::uint8_t { kObservation, kNavigation };
 
 struct RunSummary {
   std::string rover;
-  std::string ssr_line;  // --ssr: files, messages and refused lookups (empty without)
+  std::string ssr_line;   // --ssr: files, messages and refused lookups (empty without)
+  std::string bias_line;  // --bias: files and entries (empty without)
   std::string base;
   Eigen::Vector3d base_position = Eigen::Vector3d::Zero();
   bool base_position_from_header = false;

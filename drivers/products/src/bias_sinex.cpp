@@ -1,5 +1,9 @@
 #include "gici/products/bias_sinex.hpp"
 
+#include <fmt/format.h>
+
+#include <cstdio>
+
 #include "columns.hpp"
 #include "sinex_blocks.hpp"
 
@@ -149,6 +153,91 @@ class BiasReader {
 };
 
 }  // namespace
+
+namespace {
+
+// "YYYY:DDD:SSSSS" of a GPST time (whole seconds).
+Result<std::string> doy_time(GpsTime t) {
+  const CivilTime c = t.to_civil();
+  if (c.year < 1980 || c.year > 2099)
+    return make_error(Errc::kInvalidArgument, "bias-sinex: time of year {} outside 1980-2099",
+                      c.year);
+  const std::int64_t sod = c.hour * 3600 + c.minute * 60 + c.second_ns / 1'000'000'000;
+  return fmt::format("{:04d}:{:03d}:{:05d}", c.year, day_of_year(c.year, c.month, c.day), sod);
+}
+
+const char* kind_name(BiasKind k) noexcept {
+  return k == BiasKind::kDsb ? "DSB" : k == BiasKind::kIsb ? "ISB" : "OSB";
+}
+
+}  // namespace
+
+Result<std::string> format_bias_sinex(const SignalBiasSet& biases, const std::string& agency,
+                                      GpsTime created) {
+  std::optional<GpsTime> first, last;
+  bool absolute = false;
+  for (const SignalBias& b : biases.entries()) {
+    first = first && *first < b.start ? *first : b.start;
+    const GpsTime end = b.end.value_or(b.start);
+    last = last && end < *last ? *last : end;
+    absolute = absolute || b.kind == BiasKind::kOsb;
+  }
+  auto made = doy_time(created);
+  auto from = doy_time(first.value_or(created));
+  auto to = doy_time(last.value_or(created));
+  if (!made.ok() || !from.ok() || !to.ok())
+    return !made.ok() ? made.error() : !from.ok() ? from.error() : to.error();
+  const std::string agc = fmt::format("{:<3.3}", agency);
+  std::string out = fmt::format("%=BIA 1.00 {} {} {} {} {} C {:08d}\n", agc, *made, agc, *from, *to,
+                                biases.size());
+  out += "+BIAS/DESCRIPTION\n";
+  out += fmt::format(" {:<40}G\n", "TIME_SYSTEM");
+  out += fmt::format(" {:<40}{}\n", "BIAS_MODE", absolute ? "ABSOLUTE" : "RELATIVE");
+  out += "-BIAS/DESCRIPTION\n+BIAS/SOLUTION\n";
+  out +=
+      "*BIAS SVN_ PRN STATION__ OBS1 OBS2 BIAS_START____ BIAS_END______ UNIT "
+      "__ESTIMATED_VALUE____ _STD_DEV___\n";
+  for (const SignalBias& b : biases.entries()) {
+    if (b.station.size() > 9)
+      return make_error(Errc::kInvalidArgument, "bias-sinex: station name '{}' over 9 characters",
+                        b.station);
+    auto start = doy_time(b.start);
+    if (!start.ok())
+      return start.error();
+    std::string end(14, ' ');
+    if (b.end) {
+      auto e = doy_time(*b.end);
+      if (!e.ok())
+        return e.error();
+      end = *e;
+    }
+    // SVN: not known here; the PRN stands in (the reader does not use it).
+    const std::string prn =
+        b.sat ? std::string(to_rinex(*b.sat).view()) : std::string(1, rinex_letter(b.system));
+    const std::string svn = b.sat ? prn.substr(0, 1) + "0" + prn.substr(1) : std::string();
+    const std::string obs2 = b.obs2 ? std::string(to_rinex(*b.obs2).view()) : std::string();
+    out += fmt::format(" {:<4} {:<4} {:<3} {:<9} {:<4} {:<4} {} {} {:<4} {:>21.14E} {:>11.5E}\n",
+                       kind_name(b.kind), svn, prn, b.station, to_rinex(b.obs1).view(), obs2,
+                       *start, end, b.unit == BiasUnit::kCycles ? "cyc" : "ns", b.value, b.sigma);
+  }
+  out += "-BIAS/SOLUTION\n%=ENDBIA\n";
+  return out;
+}
+
+Status write_bias_sinex_file(const std::string& path, const SignalBiasSet& biases,
+                             const std::string& agency, GpsTime created) {
+  auto text = format_bias_sinex(biases, agency, created);
+  if (!text.ok())
+    return text.error();
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (f == nullptr)
+    return make_error(Errc::kIo, "{}: cannot be written", path);
+  const bool ok = std::fwrite(text->data(), 1, text->size(), f) == text->size();
+  const bool closed = std::fclose(f) == 0;
+  if (!ok || !closed)
+    return make_error(Errc::kIo, "{}: write failed", path);
+  return Status::success();
+}
 
 Result<BiasSinexFile> read_bias_sinex(rinex::LineSource& source) {
   return BiasReader(source).run();

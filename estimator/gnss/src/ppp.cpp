@@ -108,6 +108,33 @@ std::array<double, 2> satellite_code_biases_m(const CentreOfMassSource& states, 
   return {kSpeedOfLight_m_s * res.group_delay1_s, kSpeedOfLight_m_s * res.group_delay2_s};
 }
 
+// Takes the satellite signal biases off the two codes (p, m) and phases (l,
+// cycles); false when one of them is kMissing (the satellite is left out of
+// the epoch, counted). *code_referred: both codes now refer to the clock
+// product (OSB or SSR bias), without a satellite code bias left.
+bool take_off_biases(const SignalBiasCorrection& c, SatId sat, GpsTime t,
+                     const SignalObs* const (&code)[2], const SignalObs* const (&phase)[2],
+                     const double (&lambda)[2], double (&p)[2], double (&l)[2], bool* code_referred,
+                     SignalBiasCounts& counts) noexcept {
+  bool ok = true;
+  int referred = 0;
+  for (int f = 0; f < 2; ++f) {
+    double b = 0.0;
+    const BiasApplied ca = c.code_bias_m(sat, code[f]->code, t, &b);
+    ++counts.code[static_cast<std::size_t>(ca)];
+    p[f] -= b;
+    referred += (ca == BiasApplied::kOsb || ca == BiasApplied::kSsr) ? 1 : 0;
+    const BiasApplied pa = c.phase_bias_cycles(sat, phase[f]->code, t, lambda[f], &b);
+    ++counts.phase[static_cast<std::size_t>(pa)];
+    l[f] -= b;
+    ok = ok && ca != BiasApplied::kMissing && pa != BiasApplied::kMissing;
+  }
+  if (!ok)
+    ++counts.satellites_left_out;
+  *code_referred = referred == 2;
+  return ok;
+}
+
 constexpr int kArMaxDim = 3 + 2 * kMaxAmbiguities;
 static_assert(kArMaxDim <= kMaxCascadeDim);
 struct ArRow {
@@ -447,9 +474,17 @@ Result<PppSolution> PppSolver::update(const ObsEpoch& epoch,
       continue;
     gamma[0] = 1.0;
     gamma[1] = (freq[0] / freq[1]) * (freq[0] / freq[1]);
+    // The observables with the satellite signal biases taken off (p: m, l: cycles).
+    double p_obs[2] = {code[0]->pseudorange_m, code[1]->pseudorange_m};
+    double l_cyc[2] = {phase[0]->carrier_cycles, phase[1]->carrier_cycles};
+    bool code_referred = false;
+    if (config_.signal_biases != nullptr &&
+        !take_off_biases(*config_.signal_biases, sat, epoch.time, code, phase, lambda, p_obs, l_cyc,
+                         &code_referred, counters_.biases))
+      continue;
 
     // Transmission time and satellite state.
-    GpsTime t_tx = epoch.time - Duration::from_seconds(code[0]->pseudorange_m / kSpeedOfLight_m_s);
+    GpsTime t_tx = epoch.time - Duration::from_seconds(p_obs[0] / kSpeedOfLight_m_s);
     auto first = m.states->centre_of_mass_state(sat, t_tx);
     if (!first.ok()) {
       ++counters_.no_state;
@@ -510,14 +545,14 @@ Result<PppSolution> PppSolver::update(const ObsEpoch& epoch,
     // Ionosphere and ambiguities of a new satellite.
     const int io = iono_state(slot);
     if (!m.active[static_cast<std::size_t>(io)]) {
-      const double i0 = (code[1]->pseudorange_m - code[0]->pseudorange_m) / (gamma[1] - 1.0);
+      const double i0 = (p_obs[1] - p_obs[0]) / (gamma[1] - 1.0);
       m.activate(io, i0, config_.iono_initial_sigma_m);
     }
     for (int f = 0; f < 2; ++f) {
       const int a = amb_state(slot, f);
       if (!m.active[static_cast<std::size_t>(a)]) {
-        const double b0 = phase[f]->carrier_cycles * lambda[f] - code[f]->pseudorange_m +
-                          2.0 * gamma[f] * m.x(io) - lambda[f] * windup_cycles;
+        const double b0 =
+            l_cyc[f] * lambda[f] - p_obs[f] + 2.0 * gamma[f] * m.x(io) - lambda[f] * windup_cycles;
         m.activate(a, b0, config_.ambiguity_initial_sigma_m);
         ++counters_.ambiguities_added;
       }
@@ -527,9 +562,11 @@ Result<PppSolution> PppSolver::update(const ObsEpoch& epoch,
     used[su] = true;
     m.elevation[su] = azel.elevation_rad;
     m.wavelength[su] = {lambda[0], lambda[1]};
-    if (config_.ambiguity_resolution)
-      m.code_bias_m[su] = satellite_code_biases_m(*m.states, sat, epoch.time,
-                                                  code[0]->pseudorange_m, b.band[0], b.band[1]);
+    if (config_.ambiguity_resolution && code_referred)
+      m.code_bias_m[su] = {0.0, 0.0};
+    else if (config_.ambiguity_resolution)
+      m.code_bias_m[su] =
+          satellite_code_biases_m(*m.states, sat, epoch.time, p_obs[0], b.band[0], b.band[1]);
 
     const int ci = clock_index(sat.system);
     const int clock_state = kClock + ci;
@@ -577,8 +614,7 @@ Result<PppSolution> PppSolver::update(const ObsEpoch& epoch,
         const PppModelRow row = ppp_observation_model(in);
         Measurement& mm = m.meas[static_cast<std::size_t>(nm)];
         mm = Measurement{};
-        const double observed =
-            in.phase ? phase[f]->carrier_cycles * lambda[f] : code[f]->pseudorange_m;
+        const double observed = in.phase ? l_cyc[f] * lambda[f] : p_obs[f];
         mm.residual_m = observed - row.value_m;
         const double s = in.phase ? config_.phase_sigma_m : config_.code_sigma_m;
         mm.variance_m2 = s * s * (1.0 + 1.0 / (sin_el * sin_el));
@@ -602,8 +638,7 @@ Result<PppSolution> PppSolver::update(const ObsEpoch& epoch,
           auto& samples = clock_samples[static_cast<std::size_t>(ci)];
           auto& n = num_clock_samples[static_cast<std::size_t>(ci)];
           // The ionosphere-free code residual without the clock.
-          const double p_if =
-              (gamma[1] * code[0]->pseudorange_m - code[1]->pseudorange_m) / (gamma[1] - 1.0);
+          const double p_if = (gamma[1] * p_obs[0] - p_obs[1]) / (gamma[1] - 1.0);
           samples[static_cast<std::size_t>(n++)] =
               p_if - (row.value_m - in.clock_m - in.gamma * in.iono_m);
         }

@@ -100,12 +100,28 @@ void SsrStates::add(const SsrMessage& m) noexcept {
       r.high_rate = stamp;
       r.high_rate_m = s.high_rate_clock_m;
     }
+    if (h.kind == SsrKind::kCodeBias)
+      code_bias_systems_[static_cast<std::size_t>(s.sat.system)] = true;
     if (h.kind == SsrKind::kCodeBias && newer(r.bias)) {
       r.bias = stamp;
       r.num_biases = s.num_code_biases;
       r.biases = s.code_biases;
     }
   }
+}
+
+SsrStates::BiasLookup SsrStates::code_bias_m(SatId sat, SignalCode code, GpsTime t,
+                                             double* bias_m) const noexcept {
+  const Record* r = record(sat);
+  if (r == nullptr || !fresh(r->bias, t))
+    return BiasLookup::kNoRecord;
+  for (std::size_t b = 0; b < r->num_biases; ++b) {
+    if (r->biases[b].code == code) {
+      *bias_m = r->biases[b].bias_m;
+      return BiasLookup::kFound;
+    }
+  }
+  return BiasLookup::kNoSignal;
 }
 
 bool SsrStates::fresh(const Stamp& s, GpsTime t) const noexcept {

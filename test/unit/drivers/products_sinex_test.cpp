@@ -2,6 +2,7 @@
 // Bias-SINEX reader.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -268,6 +269,62 @@ TEST(ProductsBiasSinex, GivenDsbAndOsbRecordsWhenReadThenTheyAreFoundByTimeWindo
       *parse_observation_type(GnssSystem::kGalileo, "C5Q"), noon177);
   ASSERT_NE(e, nullptr);
   EXPECT_DOUBLE_EQ(e->sigma, 0.0);
+}
+
+TEST(ProductsBiasSinex, GivenASetWhenWrittenAndReadBackThenEveryEntryIsTheSame) {
+  const std::string text = kBias;
+  auto source = memory_source(text, "sample.bia");
+  auto file = read_bias_sinex(*source);
+  ASSERT_TRUE(file.ok()) << file.error().message();
+  const GpsTime created =
+      GpsTime::from_civil_unchecked(CivilTime{2020, 6, 27, 3, 4, 5'000'000'000});
+  auto written = format_bias_sinex(file->biases, "GIC", created);
+  ASSERT_TRUE(written.ok()) << written.error().message();
+  auto again_source = memory_source(*written, "written.bia");
+  auto again = read_bias_sinex(*again_source);
+  ASSERT_TRUE(again.ok()) << again.error().message() << "\n" << *written;
+  EXPECT_EQ(again->agency, "GIC");
+  EXPECT_EQ(again->dsb, file->dsb);
+  EXPECT_EQ(again->osb, file->osb);
+  EXPECT_EQ(again->unsupported_records, 0);
+  const auto& a = file->biases.entries();
+  const auto& b = again->biases.entries();
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].kind, b[i].kind) << i;
+    EXPECT_EQ(a[i].sat, b[i].sat) << i;
+    EXPECT_EQ(a[i].station, b[i].station) << i;
+    EXPECT_EQ(a[i].obs1, b[i].obs1) << i;
+    EXPECT_EQ(a[i].obs2, b[i].obs2) << i;
+    EXPECT_EQ(a[i].start, b[i].start) << i;
+    EXPECT_EQ(a[i].end, b[i].end) << i;
+    EXPECT_EQ(a[i].unit, b[i].unit) << i;
+    EXPECT_NEAR(a[i].value, b[i].value, 1e-13 * std::abs(a[i].value)) << i;
+    EXPECT_NEAR(a[i].sigma, b[i].sigma, 1e-5 * std::abs(a[i].sigma)) << i;
+  }
+  // Through a file too.
+  const std::string path = ::testing::TempDir() + "/written.bsx";
+  ASSERT_TRUE(write_bias_sinex_file(path, file->biases, "GIC", created).ok());
+  auto from_file = read_bias_sinex_file(path);
+  ASSERT_TRUE(from_file.ok()) << from_file.error().message();
+  EXPECT_EQ(from_file->biases.size(), a.size());
+  std::remove(path.c_str());
+  EXPECT_FALSE(write_bias_sinex_file("/nonexistent/dir/x.bsx", file->biases, "GIC", created).ok());
+}
+
+TEST(ProductsBiasSinex, GivenARecordOfAnUnknownSignalWhenReadThenItIsSkippedAndCounted) {
+  // "C1Z" is no GPS signal: the record is skipped and counted, the others load.
+  const std::string text = replaced(kBias, "L1C       2020:177:00000 2020:178:00000 cyc",
+                                    "L1Z       2020:177:00000 2020:178:00000 cyc");
+  auto source = memory_source(text, "sample.bia");
+  auto file = read_bias_sinex(*source);
+  ASSERT_TRUE(file.ok()) << file.error().message();
+  EXPECT_EQ(file->unsupported_records, 2);  // the LEO and L1Z
+  EXPECT_EQ(file->osb, 3);
+  EXPECT_EQ(
+      file->biases.satellite_osb(*parse_sat_id("G01"), obs("L1C"),
+                                 GpsTime::from_civil_unchecked(CivilTime{2020, 6, 25, 12, 0, 0})),
+      nullptr);
 }
 
 TEST(ProductsBiasSinex, GivenBadInputWhenReadThenTheErrorNamesFileLineAndReason) {

@@ -14,6 +14,14 @@
 // not done). The slope columns and the other blocks are skipped.
 //
 // Errors name the file and the line: "FILE:LINE: reason".
+//
+// Write (write_bias_sinex): a Bias-SINEX 1.00 file of the set's entries in
+// their order, time system G (GPST), the header line with the agency, the
+// file time and the entries' first start / last end, a BIAS/DESCRIPTION with
+// the time system and the bias mode (ABSOLUTE when it has OSBs, RELATIVE
+// otherwise), and one BIAS/SOLUTION record per entry (values %.14E, standard
+// deviations %.5E). Every entry must have a start and, for satellites, a SatId.
+// Read back, the set is the same (times to the second, values to 15 digits).
 #pragma once
 
 #include <string>
@@ -35,5 +43,13 @@ struct BiasSinexFile {
 
 Result<BiasSinexFile> read_bias_sinex(rinex::LineSource& source);
 Result<BiasSinexFile> read_bias_sinex_file(const std::string& path);
+
+// The file as text; kInvalidArgument for an entry the format cannot hold
+// (a time before 1980 or after 2099, a station name over 9 characters).
+Result<std::string> format_bias_sinex(const SignalBiasSet& biases, const std::string& agency,
+                                      GpsTime created);
+// kIo naming the path when it cannot be written.
+Status write_bias_sinex_file(const std::string& path, const SignalBiasSet& biases,
+                             const std::string& agency, GpsTime created);
 
 }  // namespace gici::products

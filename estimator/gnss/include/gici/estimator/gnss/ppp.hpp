@@ -35,10 +35,19 @@
 // atmosphere, Niell hydrostatic and wet mapping (atmosphere.hpp). Weights:
 // sigma^2 = s^2 (1 + 1 / sin^2 el) (code_sigma_m, phase_sigma_m).
 //
+// Satellite signal biases (PppConfig::signal_biases, off by default): before
+// anything else the satellite code OSB of each pseudorange's signal (or its
+// DSB to the clock's reference signal: C1C - DSB(C1C, C1W)) and the phase OSB
+// of each phase are subtracted (observed - bias, the Bias-SINEX convention;
+// SSR code biases are added, RTCM's convention: signal_bias_correction.hpp).
+// With code OSBs on both signals no satellite code bias is left, and the AR
+// below takes c gd_f = 0 instead of the broadcast TGD.
+//
 // Excluded (counted): satellites without an ANTEX satellite entry (the
 // PreciseStates option decides), in the Earth's shadow or less than
 // eclipse_exclusion after it (yaw manoeuvres), below the mask, without both
-// frequencies' code and phase.
+// frequencies' code and phase, with a signal whose bias the bias source
+// lacks while it has others of the system (kMissing).
 //
 // Motion model (PPP-TC, set_motion()): an INS (estimator/ins ppp_ins.hpp)
 // replaces the kinematic position's white noise. Once the model has
@@ -66,11 +75,12 @@
 // Ambiguity resolution (PppConfig::ambiguity_resolution, off by default).
 // Precondition: the satellites' phase biases are known and removed from the
 // phase, so that between-satellite single differences of the ambiguities are
-// integers (gici-sim: none; OSB/SSR phase biases would be subtracted
-// before). Ordinary clock products (e.g. the GRG clocks of the ppp-esbc
-// data, without wide-lane or phase biases) do not meet it: AR stays off
-// there. The float ambiguity of the model above absorbs the satellite code
-// bias c gd_f of its signal as well (the slant ionosphere takes the code
+// integers (gici-sim: none; Bias-SINEX phase OSBs, PppConfig::signal_biases,
+// are subtracted from the phase before the model sees it, which makes it
+// hold). Ordinary clock products (e.g. the GRG clocks of the ppp-esbc data,
+// without wide-lane or phase biases) do not meet it: AR stays off there.
+// The float ambiguity of the model above absorbs the satellite code bias
+// c gd_f of its signal as well (the slant ionosphere takes the code
 // biases, its phase counterpart goes into B_f), so each epoch, after the
 // update: per system the reference is the highest satellite above
 // ar_min_elevation_rad whose L1 ambiguity's standard deviation is within
@@ -104,6 +114,7 @@
 #include "gici/core/time.hpp"
 #include "gici/estimator/gnss/ambiguity.hpp"
 #include "gici/estimator/gnss/precise_orbit.hpp"
+#include "gici/estimator/gnss/signal_bias_correction.hpp"
 
 namespace gici::gnss {
 
@@ -149,7 +160,8 @@ struct PppConfig {
   int motion_max_rejected_epochs = 3;
   // Ambiguity resolution (PPP-AR; header comment). Precondition: the
   // satellites' phase biases are known and already removed from the phase
-  // (in the simulation they are zero); with clocks that absorb them (e.g.
+  // (in the simulation they are zero; Bias-SINEX phase OSBs given as
+  // signal_biases remove them); with clocks that absorb them (e.g.
   // ordinary IGS/GRG clocks without wide-lane and phase biases) the
   // between-satellite ambiguities are not integers and it must stay off.
   bool ambiguity_resolution = false;
@@ -170,6 +182,11 @@ struct PppConfig {
   Eigen::Vector3d arp_enu_m = Eigen::Vector3d::Zero();
   const Antenna* receiver_antenna = nullptr;
   const AntennaSet* satellite_antennas = nullptr;
+  // Satellite code and phase biases taken off the observations before
+  // anything else (signal_bias_correction.hpp: Bias-SINEX OSB/DSB or SSR code
+  // biases; null: none). A satellite with a kMissing signal is left out of
+  // the epoch (counted). Must outlive the solver.
+  const SignalBiasCorrection* signal_biases = nullptr;
 };
 
 // The INS error states the filter carries with a motion model.
@@ -268,6 +285,7 @@ struct PppCounters {
   std::uint64_t ar_guard_refused = 0;  // fixed position beyond ar_guard_sigma of the float
   std::uint64_t ar_too_few = 0;        // solved epochs with fewer SD candidates
   std::uint64_t ar_holds = 0;          // SD pairs held (constraints added)
+  SignalBiasCounts biases;             // PppConfig::signal_biases
 };
 
 // One row of the observation model: the modelled value at the linearisation

@@ -148,6 +148,16 @@ class SsrStates final : public CentreOfMassSource {
     return broadcast_->glonass_channel(sat);
   }
 
+  // The code bias of `code` in the satellite's fresh code-bias record at t
+  // (m, "to be added to the pseudorange"): kFound, kNoSignal (a fresh record
+  // without this signal) or kNoRecord (none, or too old).
+  enum class BiasLookup : std::uint8_t { kFound, kNoSignal, kNoRecord };
+  BiasLookup code_bias_m(SatId sat, SignalCode code, GpsTime t, double* bias_m) const noexcept;
+  // True once a code-bias message of `system` has been added.
+  [[nodiscard]] bool has_code_biases(GnssSystem system) const noexcept {
+    return code_bias_systems_[static_cast<std::size_t>(system)];
+  }
+
   [[nodiscard]] const SsrCounts& counts() const noexcept { return counts_; }
   [[nodiscard]] const SsrStatesOptions& options() const noexcept { return options_; }
 
@@ -182,6 +192,7 @@ class SsrStates final : public CentreOfMassSource {
   std::uint16_t provider_ = 0;
   std::uint8_t solution_ = 0;
   std::array<Record, kMaxSatellites> records_{};
+  std::array<bool, kNumSystems> code_bias_systems_{};
   mutable SsrCounts counts_;
 };
 
