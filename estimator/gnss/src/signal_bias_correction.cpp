@@ -83,6 +83,19 @@ BiasApplied SignalBiasCorrection::phase_bias_cycles(SatId sat, SignalCode code, 
                                                     double wavelength_m,
                                                     double* bias_cycles) const noexcept {
   *bias_cycles = 0.0;
+  if (ssr_ != nullptr) {
+    double b = 0.0;
+    switch (ssr_->phase_bias_m(sat, code, t, &b)) {
+      case SsrStates::BiasLookup::kFound:
+        *bias_cycles = -b / wavelength_m;  // "to be added to the phase"
+        return BiasApplied::kSsr;
+      case SsrStates::BiasLookup::kNoSignal:
+        return BiasApplied::kMissing;
+      case SsrStates::BiasLookup::kNoRecord:
+        break;
+    }
+    return ssr_->has_phase_biases(sat.system) ? BiasApplied::kMissing : BiasApplied::kNone;
+  }
   if (set_ == nullptr || !phase_systems_[index_of(sat.system)])
     return BiasApplied::kNone;
   const SignalBias* osb =
@@ -95,6 +108,13 @@ BiasApplied SignalBiasCorrection::phase_bias_cycles(SatId sat, SignalCode code, 
 }
 
 bool SignalBiasCorrection::has_phase_biases() const noexcept {
+  if (ssr_ != nullptr) {
+    for (GnssSystem s : kAllSystems) {
+      if (ssr_->has_phase_biases(s))
+        return true;
+    }
+    return false;
+  }
   for (bool b : phase_systems_) {
     if (b)
       return true;

@@ -55,7 +55,7 @@ std::array<int, 2> ssr_if_bands(GnssSystem system) noexcept {
 void SsrStates::add(const SsrMessage& m) noexcept {
   ++counts_.messages;
   const SsrHeader& h = m.header;
-  if (h.kind == SsrKind::kUra || h.kind == SsrKind::kPhaseBias) {
+  if (h.kind == SsrKind::kUra) {
     ++counts_.unsupported_kind;
     return;
   }
@@ -102,6 +102,13 @@ void SsrStates::add(const SsrMessage& m) noexcept {
     }
     if (h.kind == SsrKind::kCodeBias)
       code_bias_systems_[static_cast<std::size_t>(s.sat.system)] = true;
+    if (h.kind == SsrKind::kPhaseBias)
+      phase_bias_systems_[static_cast<std::size_t>(s.sat.system)] = true;
+    if (h.kind == SsrKind::kPhaseBias && newer(r.phase_bias)) {
+      r.phase_bias = stamp;
+      r.num_phase_biases = s.num_phase_biases;
+      r.phase_biases = s.phase_biases;
+    }
     if (h.kind == SsrKind::kCodeBias && newer(r.bias)) {
       r.bias = stamp;
       r.num_biases = s.num_code_biases;
@@ -118,6 +125,20 @@ SsrStates::BiasLookup SsrStates::code_bias_m(SatId sat, SignalCode code, GpsTime
   for (std::size_t b = 0; b < r->num_biases; ++b) {
     if (r->biases[b].code == code) {
       *bias_m = r->biases[b].bias_m;
+      return BiasLookup::kFound;
+    }
+  }
+  return BiasLookup::kNoSignal;
+}
+
+SsrStates::BiasLookup SsrStates::phase_bias_m(SatId sat, SignalCode code, GpsTime t,
+                                              double* bias_m) const noexcept {
+  const Record* r = record(sat);
+  if (r == nullptr || !fresh(r->phase_bias, t))
+    return BiasLookup::kNoRecord;
+  for (std::size_t b = 0; b < r->num_phase_biases; ++b) {
+    if (r->phase_biases[b].code == code) {
+      *bias_m = r->phase_biases[b].bias_m;
       return BiasLookup::kFound;
     }
   }

@@ -100,7 +100,8 @@ TEST(SignalBiasCorrection, GivenCodeAndPhaseOsbsWhenCorrectedThenEachIsSubtracte
   EXPECT_TRUE(c.has_phase_biases());
 }
 
-TEST(SignalBiasCorrection, GivenSsrCodeBiasesWhenCorrectedThenTheyAreAddedAndOthersAreMissing) {
+TEST(SignalBiasCorrection,
+     GivenSsrCodeAndPhaseBiasesWhenCorrectedThenTheyAreAddedAndOthersAreMissing) {
   const EphemerisStore store;
   SsrStates ssr(store, nullptr);
   const SignalBiasCorrection c(ssr);
@@ -128,6 +129,26 @@ TEST(SignalBiasCorrection, GivenSsrCodeBiasesWhenCorrectedThenTheyAreAddedAndOth
   EXPECT_EQ(c.code_bias_m(kG01, SignalCode{1, 'C'}, kT0 + Duration::from_seconds(60), &b),
             BiasApplied::kMissing);
   EXPECT_EQ(c.code_bias_m(kE05, SignalCode{1, 'C'}, kT0, &b), BiasApplied::kNone);
+  // No phase-bias message yet: the phase is used as observed.
+  EXPECT_EQ(c.phase_bias_cycles(kG01, SignalCode{1, 'C'}, kT0, 0.19, &b), BiasApplied::kNone);
+  EXPECT_FALSE(c.has_phase_biases());
+  // An IGS SSR phase-bias message (4076): 0.05 m on L1C, "to be added to
+  // the phase", i.e. a bias of -0.05 m / lambda cycles.
+  m.header.message_number = 4076;
+  m.header.kind = SsrKind::kPhaseBias;
+  m.sats[0].num_code_biases = 0;
+  m.sats[0].num_phase_biases = 1;
+  m.sats[0].phase_biases[0].code = SignalCode{1, 'C'};
+  m.sats[0].phase_biases[0].bias_m = 0.05;
+  ssr.add(m);
+  const double lambda1 = kSpeedOfLight_m_s / 1575.42e6;
+  ASSERT_EQ(c.phase_bias_cycles(kG01, SignalCode{1, 'C'}, kT0, lambda1, &b), BiasApplied::kSsr);
+  EXPECT_NEAR(b, -0.05 / lambda1, 1e-12);
+  EXPECT_EQ(c.phase_bias_cycles(kG01, SignalCode{2, 'W'}, kT0, 0.24, &b), BiasApplied::kMissing);
+  EXPECT_TRUE(c.has_phase_biases());
+  // The code biases stay as they were.
+  ASSERT_EQ(c.code_bias_m(kG01, SignalCode{1, 'C'}, kT0, &b), BiasApplied::kSsr);
+  EXPECT_DOUBLE_EQ(b, -1.25);
 }
 
 }  // namespace

@@ -1,11 +1,12 @@
 // Satellite signal biases taken off PPP's observations: Bias-SINEX code and
 // phase biases (a core SignalBiasSet, drivers/products bias_sinex.hpp) or the
-// code biases of an SSR stream (SsrStates).
+// code and (IGS SSR) phase biases of an SSR stream (SsrStates).
 //
 // Sign conventions (Bias-SINEX 1.00): the bias is what the satellite adds to
 // the observable, so the corrected observable is observed - bias; a DSB
 // (OBS1, OBS2) is B(OBS1) - B(OBS2). RTCM SSR code biases (10403.3 DF383) are
-// "to be added to the pseudorange": here bias = -b_ssr, subtracted like an OSB.
+// "to be added to the pseudorange": here bias = -b_ssr, subtracted like an OSB;
+// IGS SSR phase biases (m) likewise "to be added to the phase": -b_ssr / lambda.
 //
 // Per satellite and signal, in this order:
 //   kOsb: the satellite OSB of the signal (code: ns; phase: cycles or ns);
@@ -19,7 +20,7 @@
 //   kReference: code only, the signal is the clock's reference and the set has
 //     no OSB for it: nothing to take off (its satellite code bias stays, as
 //     with no biases at all: the broadcast TGD/BGD of the clock's convention).
-//   kSsr: the SSR code bias of the signal (a fresh code-bias record).
+//   kSsr: the SSR code / phase bias of the signal (a fresh bias record).
 //   kNone: the source has no bias of this kind (code or phase) for the
 //     satellite's system at all: the observable is used as observed.
 //   kMissing: the source has biases of this kind for the system, not for this

@@ -3,7 +3,7 @@
 // section 3.5.13 messages 1057-1068 / 1240-1263 and IGS SSR (4076).
 //
 // Store: per satellite the latest orbit, clock and high-rate clock
-// correction and code biases, each with its epoch t0, update interval, IOD
+// correction, code biases and (IGS SSR) phase biases, each with its epoch t0, update interval, IOD
 // SSR, provider and solution (and the orbit's ephemeris IOD). Fixed size
 // (kMaxSatellites records): add() allocates nothing. A message of another
 // provider/solution than the first one seen is dropped and counted (mixing
@@ -89,7 +89,7 @@ struct SsrCounts {
   std::uint64_t satellites = 0;
   std::uint64_t other_solution = 0;    // messages of another provider/solution: dropped
   std::uint64_t older_epoch = 0;       // satellite records older than the one held
-  std::uint64_t unsupported_kind = 0;  // URA, phase bias: not applied (messages)
+  std::uint64_t unsupported_kind = 0;  // URA: not applied (messages)
   // Lookups that gave kNotFound, by reason.
   std::uint64_t no_orbit = 0;
   std::uint64_t no_clock = 0;
@@ -157,6 +157,11 @@ class SsrStates final : public CentreOfMassSource {
   [[nodiscard]] bool has_code_biases(GnssSystem system) const noexcept {
     return code_bias_systems_[static_cast<std::size_t>(system)];
   }
+  // The same for the phase biases (IGS SSR; m, "to be added to the phase").
+  BiasLookup phase_bias_m(SatId sat, SignalCode code, GpsTime t, double* bias_m) const noexcept;
+  [[nodiscard]] bool has_phase_biases(GnssSystem system) const noexcept {
+    return phase_bias_systems_[static_cast<std::size_t>(system)];
+  }
 
   [[nodiscard]] const SsrCounts& counts() const noexcept { return counts_; }
   [[nodiscard]] const SsrStatesOptions& options() const noexcept { return options_; }
@@ -181,6 +186,9 @@ class SsrStates final : public CentreOfMassSource {
     Stamp bias;
     std::uint8_t num_biases = 0;
     std::array<SsrCodeBias, kSsrMaxBiases> biases{};
+    Stamp phase_bias;
+    std::uint8_t num_phase_biases = 0;
+    std::array<SsrPhaseBias, kSsrMaxBiases> phase_biases{};
   };
   bool fresh(const Stamp& s, GpsTime t) const noexcept;
   const Record* record(SatId sat) const noexcept;
@@ -193,6 +201,7 @@ class SsrStates final : public CentreOfMassSource {
   std::uint8_t solution_ = 0;
   std::array<Record, kMaxSatellites> records_{};
   std::array<bool, kNumSystems> code_bias_systems_{};
+  std::array<bool, kNumSystems> phase_bias_systems_{};
   mutable SsrCounts counts_;
 };
 
