@@ -199,7 +199,7 @@ int run_lc_mode(const LcArgs& lc, const gici::pos::PosArgs& args,
                      args.mode == "ppp-tc";
   if (tight) {
     if (lc.imu.empty())
-      return usage_error("--mode spp-tc needs --imu FILE");
+      return usage_error("--mode " + args.mode + " needs --imu FILE");
     gici::pos::PosArgs spp_args = args;
     spp_args.mode = args.mode == "rtk-tc" || args.mode == "rtd-tc" ? "rtk"
                     : args.mode == "ppp-tc"                        ? "ppp"
