@@ -869,11 +869,11 @@ std::string format_summary(const RunSummary& s, const PosOptions& options) {
       const auto n = [](const auto& a, B k) { return a[static_cast<std::size_t>(k)]; };
       out += fmt::format(
           "  ppp: signal biases (signal-epochs): code OSB {}, DSB {}, clock reference {}, SSR "
-          "{}, none {}, missing {}; phase OSB {}, none {}, missing {}; satellite-epochs left out "
-          "(a missing bias) {}\n",
+          "{}, none {}, missing {}; phase OSB {}, SSR {}, none {}, missing {}; satellite-epochs "
+          "left out (a missing bias) {}\n",
           n(b.code, B::kOsb), n(b.code, B::kDsb), n(b.code, B::kReference), n(b.code, B::kSsr),
-          n(b.code, B::kNone), n(b.code, B::kMissing), n(b.phase, B::kOsb), n(b.phase, B::kNone),
-          n(b.phase, B::kMissing), b.satellites_left_out);
+          n(b.code, B::kNone), n(b.code, B::kMissing), n(b.phase, B::kOsb), n(b.phase, B::kSsr),
+          n(b.phase, B::kNone), n(b.phase, B::kMissing), b.satellites_left_out);
     }
     if (options.ppp.ambiguity_resolution)
       out += fmt::format(
