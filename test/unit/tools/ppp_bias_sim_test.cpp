@@ -22,6 +22,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <memory>
 #include <random>
@@ -345,6 +346,40 @@ TEST_F(PppBiasSimulated, GivenABiasSinexWithoutOneSatellitesL2wOsbThenThatSatell
                          std::to_string(c.satellites_left_out)),
             std::string::npos)
       << summary;
+}
+
+TEST_F(PppBiasSimulated, GivenABadBiasFileOrABiasOutsidePppWhenRunThenTheErrorSaysWhy) {
+  // The first record (line 8) with the unit "m": an error naming the file and the line.
+  std::ifstream in(dir_ + "/sim.bsx");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t at = text.find(" ns   ");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 6, " m    ");
+  const std::string bad = dir_ + "/bad_unit.bsx";
+  std::ofstream(bad) << text;
+  pos::PosOptions o = options(true, "bad.pos");
+  o.bias = {bad};
+  auto ran = pos::run(o);
+  ASSERT_FALSE(ran.ok());
+  EXPECT_EQ(ran.error().message(), bad + ":8: unknown unit 'm' (ns, cyc)");
+  // Not for SPP, and not with SSR (the stream's own biases match its clocks).
+  pos::PosOptions spp = options(true, "spp.pos");
+  spp.mode = pos::Mode::kSpp;
+  spp.sp3.clear();
+  spp.clock.clear();
+  spp.bias = {dir_ + "/sim.bsx"};
+  auto refused = pos::run(spp);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().message(), "--bias is for --mode ppp and ppp-tc");
+  pos::PosOptions with_ssr = options(true, "ssr.pos");
+  with_ssr.sp3.clear();
+  with_ssr.clock.clear();
+  with_ssr.ssr = {dir_ + "/sim.bsx"};
+  with_ssr.bias = {dir_ + "/sim.bsx"};
+  refused = pos::run(with_ssr);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message().find("--bias with --ssr"), std::string::npos)
+      << refused.error().message();
 }
 
 // SSR generated every 5 s from the simulator's SP3 and clock files (as
