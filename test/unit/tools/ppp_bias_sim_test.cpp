@@ -30,6 +30,7 @@
 #include <utility>
 #include <vector>
 
+#include "gici/core/alloc_counter.hpp"
 #include "gici/core/constants.hpp"
 #include "gici/core/geodesy.hpp"
 #include "gici/core/signal_biases.hpp"
@@ -309,6 +310,18 @@ TEST_F(PppBiasSimulated, GivenPhaseOsbsWhenPppArRunsOnTheBiasedDataThenItFixesAs
   pos::PosOptions ar_bsx = options(true, "ar_bsx.pos");
   ar_bsx.ppp.ambiguity_resolution = true;
   ar_bsx.bias = {dir_ + "/sim.bsx"};
+  // Allocations inside the filter's update (biases and AR), after the first epoch.
+  alloc::Mark mark;
+  int epochs = 0;
+  std::uint64_t allocations = 0;
+  ar_bsx.before_ppp_epoch = [&](GpsTime, const gnss::SppSolution&) -> Status {
+    mark.reset();
+    return Status::success();
+  };
+  ar_bsx.after_ppp_epoch = [&](const gnss::PppSolution&) {
+    if (epochs++ > 0)
+      allocations += mark.thread_allocations();
+  };
   auto with_bsx = pos::run(ar_bsx);
   ASSERT_TRUE(with_bsx.ok()) << with_bsx.error().message();
   const Track a = read_track(ar.output);
@@ -327,6 +340,9 @@ TEST_F(PppBiasSimulated, GivenPhaseOsbsWhenPppArRunsOnTheBiasedDataThenItFixesAs
               0.02 * static_cast<double>(plain->ppp.ar_fixed));
   EXPECT_EQ(with_bsx->ppp.ar_guard_refused, 0U);
   EXPECT_LT(rms_3d(b, *truth_, from), 0.02);
+  ASSERT_TRUE(alloc::hook_installed());
+  EXPECT_EQ(allocations, 0U) << "PppSolver::update with biases allocated over " << epochs
+                             << " epochs";
 }
 
 TEST_F(PppBiasSimulated, GivenABiasSinexWithoutOneSatellitesL2wOsbThenThatSatelliteIsLeftOut) {
