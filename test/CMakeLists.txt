@@ -38,7 +38,7 @@ gici_room_tests(tools DEPS gici_eval gici_drivers_solution gici_tool_convert gic
                             gici_tool_pos gici_scenario gici_alloc_counter)
 if(TARGET gici_tools_tests)
   # The command-line tests run the real binary.
-  add_dependencies(gici_tools_tests gici-eval gici-convert)
+  add_dependencies(gici_tools_tests gici-eval gici-convert gici-pos)
 endif()
 if(TARGET gici_firmware_tests)
   # The command-line tests run the real binary.

@@ -20,6 +20,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -30,6 +31,7 @@
 #include <utility>
 #include <vector>
 
+#include "../../support/gici_test_emulator.hpp"
 #include "gici/core/alloc_counter.hpp"
 #include "gici/core/constants.hpp"
 #include "gici/core/geodesy.hpp"
@@ -465,6 +467,23 @@ TEST_F(PppBiasSimulated, GivenSsrFromTheSimulatorsProductsWhenPppTcRunsThenItEqu
   // resolution) of the SP3/clock files interpolated against the broadcast
   // orbits the simulator used.
   EXPECT_LT(diff, 0.01);
+
+  // The command line: --mode ppp-tc with --ssr reaches the same pipeline
+  // (without the corrections it would refuse to run: no orbits and clocks).
+  // With the command's defaults for what options() sets explicitly (e.g.
+  // the SPP frequencies) it agrees to millimetres (measured 2.1 mm), not
+  // bit for bit.
+  const std::string cli_out = dir_ + "/ppp_tc_ssr_cli.pos";
+  const std::string cmd = test::emulator_prefix() + std::string(GICI_BINARY_DIR) +
+                          "/tools/pos/gici-pos -q --mode ppp-tc --systems G --elevation-mask 10 "
+                          "--no-solid-tide --no-windup --missing-sat-antenna com --smoothing 0 "
+                          "--imu " +
+                          dir_ + "/imu.csv --lever-arm 0.4,0,-1.1 --ssr " + ssr_file + " -o " +
+                          cli_out + " " + dir_ + "/rover.obs " + dir_ + "/nav.rnx";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const Track c = read_track(cli_out);
+  ASSERT_EQ(c.size(), b.size());
+  EXPECT_LT(rms_3d(c, b), 0.01);
 }
 
 }  // namespace
