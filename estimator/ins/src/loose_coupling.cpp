@@ -317,14 +317,15 @@ struct LcEstimator::Impl {
     g.max_satellites = 1;
     g.max_frequencies = 1;
     g.max_blocks_per_state = config.tight_coupling ? 4 : 3;
-    g.extra_blocks = 0;
-    g.max_residuals = config.tight_coupling
-                          ? (config.window_size + 2) * (2 * kMaxRawSatellites + 8) + 8
-                          : config.window_size * 7 + 8;
+    g.extra_blocks = config.augment_blocks;
+    g.max_residuals =
+        (config.tight_coupling ? (config.window_size + 2) * (2 * kMaxRawSatellites + 8) + 8
+                               : config.window_size * 7 + 8) +
+        config.augment_residuals;
     g.max_priors = 2;
     g.max_marginal_dimension = config.tight_coupling ? 96 : 64;
     g.max_residual_size = 15;
-    g.max_blocks_per_residual = 6;
+    g.max_blocks_per_residual = config.augment_residuals > 0 ? 8 : 6;
     g.max_iterations = config.max_iterations;
     g.max_solver_time_s = config.max_solver_time_s;
     g.linear_solver = ceres::SPARSE_NORMAL_CHOLESKY;
@@ -705,7 +706,7 @@ struct LcEstimator::Impl {
       return refuse("is older than the window");
     if (graph->full()) {
       // Room for the new state; the epoch must still fall inside the window.
-      Status m = graph->marginalize_oldest();
+      Status m = marginalize_oldest();
       if (!m.ok())
         return m;
       --after;
@@ -958,7 +959,7 @@ struct LcEstimator::Impl {
   // A new state at newest + head.duration, joined to the newest by `head`.
   Status append_from(const Preintegration& interval, BoardTime t) {
     if (graph->full()) {
-      Status m = graph->marginalize_oldest();
+      Status m = marginalize_oldest();
       if (!m.ok())
         return m;
     }
@@ -1086,6 +1087,48 @@ struct LcEstimator::Impl {
     pending.reset(bn);
     for (const Preintegration::Step& st : tail.steps())
       (void)pending.add(st.dt, st.accel, st.gyro);
+  }
+
+  // The augment is told first (its failure is counted and logged, and the
+  // marginalisation goes on).
+  StateAugment* augment = nullptr;
+  Status marginalize_oldest() {
+    if (augment != nullptr) {
+      Status a = augment->before_marginalize(graph->state_at(0));
+      if (!a.ok()) {
+        ++counters.augment_errors;
+        GICI_LOG_WARN("LC: state augment before marginalisation: {}", a.error().message());
+      }
+    }
+    return graph->marginalize_oldest();
+  }
+
+  Result<graph::StateId> add_state_at(BoardTime t) {
+    if (stage != Stage::kGraph)
+      return make_error(Errc::kOutOfRange, "LC: state at {:.3f} s asked before the heading is set",
+                        t.since_epoch().to_seconds());
+    if (!(t > pending_start) || !(t <= last_imu.t))
+      return make_error(Errc::kOutOfRange,
+                        "LC: state at {:.3f} s outside (newest state {:.3f} s, newest IMU "
+                        "sample {:.3f} s]",
+                        t.since_epoch().to_seconds(), pending_start.since_epoch().to_seconds(),
+                        last_imu.t.since_epoch().to_seconds());
+    const ImuBias bias = pending.linearisation_bias();
+    (void)split_preintegration(pending, (t - pending_start).to_seconds(), bias, &head, &tail);
+    if (head.sample_count() == 0)
+      return make_error(Errc::kOutOfRange, "LC: state at {:.3f} s has no IMU interval",
+                        t.since_epoch().to_seconds());
+    GICI_RETURN_IF_ERROR(append_from(head, t));
+    ++counters.augment_states;
+    (void)add_motion_constraints(t);
+    pending_start = t;
+    NavState sn;
+    ImuBias bn;
+    read_state(newest, &sn, &bn);
+    pending.reset(bn);
+    for (const Preintegration::Step& st : tail.steps())
+      (void)pending.add(st.dt, st.accel, st.gyro);
+    return newest;
   }
 
   void solve() {
@@ -1372,6 +1415,20 @@ bool LcEstimator::window_state_at(BoardTime t, LcOutput* out) const noexcept {
 }
 bool LcEstimator::latest(LcOutput* out) const noexcept {
   return impl_->have_imu && impl_->state_at(impl_->last_imu.t, out);
+}
+void LcEstimator::set_augment(StateAugment* augment) noexcept {
+  impl_->augment = augment;
+  if (augment != nullptr)
+    augment->attach(*impl_->graph);
+}
+Result<graph::StateId> LcEstimator::add_state_at(BoardTime t) {
+  return impl_->add_state_at(t);
+}
+void LcEstimator::solve() {
+  if (impl_->stage != Impl::Stage::kGraph)
+    return;
+  impl_->solve();
+  impl_->refresh_pending();
 }
 const LcCounters& LcEstimator::counters() const noexcept {
   return impl_->counters;

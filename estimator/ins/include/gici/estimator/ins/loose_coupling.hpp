@@ -92,6 +92,7 @@
 #include "gici/estimator/ins/imu_model.hpp"
 #include "gici/estimator/ins/motion_factors.hpp"
 #include "gici/estimator/ins/preintegration.hpp"
+#include "gici/estimator/ins/state_augment.hpp"
 #include "gici/estimator/ins/tight_factors.hpp"
 
 namespace gici::ins {
@@ -206,6 +207,11 @@ struct LcConfig {
   double clock_jump_m = 1000.0;
   // Huber loss on the whitened raw residuals (0: plain least squares).
   double raw_huber_threshold = 2.0;
+  // Room in the graph for a StateAugment (state_augment.hpp): stateless
+  // blocks and residuals beyond the estimator's own. With residuals, a
+  // residual may join up to 8 blocks (the reprojection factor's).
+  int augment_blocks = 0;
+  int augment_residuals = 0;
 };
 
 enum class LcStatus : std::uint8_t {
@@ -282,6 +288,9 @@ struct LcCounters {
   std::uint64_t range_rates_screened = 0;
   std::uint64_t clock_jumps = 0;
   std::uint64_t raw_epochs_too_few = 0;  // fewer than one satellite left: no factor
+  // State augment.
+  std::uint64_t augment_states = 0;  // states added by add_state_at()
+  std::uint64_t augment_errors = 0;  // before_marginalize() failures (logged)
 };
 
 class LcEstimator {
@@ -312,6 +321,17 @@ class LcEstimator {
   // The newest graph state for the export (LcSnapshot); false before the
   // heading is set.
   bool snapshot(LcSnapshot* out) const noexcept;
+
+  // The augment (may be null: none) is attached to the graph at once; it
+  // must outlive the estimator or be replaced first.
+  void set_augment(StateAugment* augment) noexcept;
+  // An IMU-only state at t, the newest state < t <= the newest IMU sample
+  // (after the heading is set), for the augment's measurements at t. The
+  // oldest state is marginalised first when the window is full.
+  Result<graph::StateId> add_state_at(BoardTime t);
+  // Solves the window (after the augment added residuals) and integrates
+  // the interval since the newest state again at its new bias.
+  void solve();
 
   [[nodiscard]] const LcCounters& counters() const noexcept;
   [[nodiscard]] const graph::Graph& graph() const noexcept;
