@@ -33,6 +33,7 @@ realtime:
 camera:
   frontend: true         # visual frontend on each camera frame (false: the frames are only checked)
   max_features: 150      # features tracked (8..2000)
+  imu_rotation: false    # hand the frontend the gyro-integrated rotation between frames
 logging:
   level: info            # trace | debug | info | warn | error | off
   async_queue: 8192      # messages; power of two, 16..1048576
@@ -107,6 +108,7 @@ void describe(config::Visitor& v, CameraConfig& c) {
   v.field("frontend", c.frontend);
   v.field("max_features", c.max_features,
           config::range(CameraConfig::kMinFeatures, CameraConfig::kMaxFeatures));
+  v.field("imu_rotation", c.imu_rotation);
 }
 
 void describe(config::Visitor& v, FirmwareConfig& c) {

@@ -1,11 +1,13 @@
 #include "gici/fw/camera_pipeline.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <utility>
 
+#include "gici/core/constants.hpp"
 #include "gici/core/logging.hpp"
 #include "gici/hal/board.hpp"
 #include "gici/sim/sim_backend.hpp"
@@ -39,6 +41,9 @@ Result<std::unique_ptr<CameraPipeline>> CameraPipeline::create(sim::SimBackend& 
   sim::SimMt9v034Config model_config;
   model_config.pattern_seed = options.pattern_seed;
   model_config.pixel_clock_hz = config.pixel_clock_hz;
+  model_config.scene = options.scene;
+  if (options.scene)
+    options.camera_model = options.scene->camera().intrinsics;
   p->model_ = std::make_shared<sim::SimMt9v034>(clock, model_config);
   GICI_RETURN_IF_ERROR(backend.add_i2c_model("camera_i2c", p->model_));
   auto capture = backend.add_camera("camera");
@@ -135,8 +140,9 @@ void CameraPipeline::track(const CameraFrame& frame, CameraFrameRecord& record) 
   const hal::FrameView& v = frame.view;
   const vision::ImageView image{v.pixels.data(), v.width_px, v.height_px, v.stride_bytes};
   const auto start = std::chrono::steady_clock::now();
-  auto f = frontend_->track(image, static_cast<double>(frame.exposure_mid_ns) * 1e-9,
-                            vision::FrameMotion{});
+  const vision::FrameMotion motion =
+      options_.imu != nullptr ? imu_motion(frame.exposure_mid_ns) : vision::FrameMotion{};
+  auto f = frontend_->track(image, static_cast<double>(frame.exposure_mid_ns) * 1e-9, motion);
   const auto end = std::chrono::steady_clock::now();
   record.track_ms = std::chrono::duration<float, std::milli>(end - start).count();
   if (!f.ok()) {
@@ -148,6 +154,70 @@ void CameraPipeline::track(const CameraFrame& frame, CameraFrameRecord& record) 
   record.tracked = f->counts.tracked;
   record.keyframe = f->keyframe;
   features_sum_ += static_cast<double>(f->num_features);
+}
+
+namespace {
+
+Eigen::Matrix3d exp_so3(const Eigen::Vector3d& phi) {
+  const double angle = phi.norm();
+  if (angle < 1e-12)
+    return Eigen::Matrix3d::Identity();
+  return Eigen::AngleAxisd(angle, phi / angle).toRotationMatrix();
+}
+
+}  // namespace
+
+vision::FrameMotion CameraPipeline::imu_motion(std::int64_t t_ns) {
+  Eigen::Vector3d bias = Eigen::Vector3d::Zero();
+  ins::LcSnapshot nav;
+  if (options_.nav != nullptr && options_.nav->try_read(&nav) &&
+      nav.status != ins::LcStatus::kAligning) {
+    bias = Eigen::Vector3d(nav.gyro_bias_rad_s[0], nav.gyro_bias_rad_s[1], nav.gyro_bias_rad_s[2]);
+    rotation_bias_ = true;
+  }
+  const auto step = [&](const Eigen::Vector3d& rate, std::int64_t dt_ns) {
+    return exp_so3((rate - bias) * (static_cast<double>(dt_ns) * 1e-9));
+  };
+  // Samples up to the frame; the step that crosses it is split, its part
+  // after the frame starts the next interval.
+  Eigen::Matrix3d next = Eigen::Matrix3d::Identity();
+  bool split = false;
+  ImuSample s;
+  while (!split && options_.imu->try_pop(s)) {
+    const Eigen::Vector3d w(s.gyro_rad_s[0], s.gyro_rad_s[1], s.gyro_rad_s[2]);
+    const std::int64_t ts = s.t.ns();
+    if (gyro_t_ns_ >= 0 && ts > gyro_t_ns_) {
+      const Eigen::Vector3d mid = 0.5 * (gyro_rate_ + w);  // trapezoidal rate
+      const std::int64_t until = std::clamp(t_ns, gyro_t_ns_, ts);
+      r_prev_cur_ *= step(mid, until - gyro_t_ns_);
+      if (ts > t_ns) {
+        next = step(mid, ts - until);
+        split = true;
+      }
+    }
+    if (ts > gyro_t_ns_) {
+      gyro_t_ns_ = ts;
+      gyro_rate_ = w;
+    }
+  }
+  if (!split && gyro_t_ns_ >= 0 && gyro_t_ns_ < t_ns) {
+    // The samples up to the frame have not arrived yet: the last rate.
+    r_prev_cur_ *= step(gyro_rate_, t_ns - gyro_t_ns_);
+    gyro_t_ns_ = t_ns;
+    if (have_frame_)
+      ++rotation_extrapolated_;
+  }
+  vision::FrameMotion m;
+  if (have_frame_ && gyro_t_ns_ >= 0) {
+    m.has_rotation = true;
+    m.R_cur_prev = options_.r_bc.transpose() * r_prev_cur_.transpose() * options_.r_bc;
+    ++rotation_frames_;
+    rotation_deg_max_ =
+        std::max(rotation_deg_max_, Eigen::AngleAxisd(r_prev_cur_).angle() * kRadToDeg);
+  }
+  have_frame_ = gyro_t_ns_ >= 0;
+  r_prev_cur_ = next;
+  return m;
 }
 
 void CameraPipeline::stop() {
@@ -173,8 +243,23 @@ CameraReport CameraPipeline::report() const {
   c.present = true;
   c.source = options_.source;
   const mt9v034::FrameTiming& t = sensor_->frame_timing();
-  c.sensor = fmt::format("MT9V034 752x480 GREY, snapshot mode, exposure {:.3f} ms, pattern seed {}",
-                         static_cast<double>(t.exposure_ns) * 1e-6, options_.pattern_seed);
+  const double exposure_ms = static_cast<double>(t.exposure_ns) * 1e-6;
+  c.sensor = options_.scene ? fmt::format(
+                                  "MT9V034 752x480 GREY, snapshot mode, exposure {:.3f} ms, "
+                                  "landmark scene",
+                                  exposure_ms)
+                            : fmt::format(
+                                  "MT9V034 752x480 GREY, snapshot mode, exposure {:.3f} ms, "
+                                  "pattern seed {}",
+                                  exposure_ms, options_.pattern_seed);
+  if (options_.scene) {
+    c.scene = options_.scene->source();
+    c.scene_landmarks = options_.scene->landmarks();
+    c.scene_td_s = options_.scene->camera().td_s;
+    c.scene_rendered = options_.scene->rendered();
+    c.scene_refused = options_.scene->refused();
+    c.scene_max_visible = options_.scene->max_visible();
+  }
   c.lossless = options_.lossless;
   c.scheduled = camera_->scheduled();
   c.triggered = camera_->triggered();
@@ -199,6 +284,11 @@ CameraReport CameraPipeline::report() const {
     c.mean_features = totals.frames > 0 ? features_sum_ / static_cast<double>(totals.frames) : 0.0;
     c.inlier_ratio = totals.inlier_ratio();
     c.mean_track_length = totals.mean_track_length();
+    c.imu_rotation = options_.imu != nullptr;
+    c.rotation_frames = rotation_frames_;
+    c.rotation_extrapolated = rotation_extrapolated_;
+    c.rotation_bias = rotation_bias_;
+    c.rotation_deg_max = rotation_deg_max_;
     std::vector<float> ms;
     ms.reserve(frames_.size());
     for (const CameraFrameRecord& f : frames_)
@@ -223,6 +313,12 @@ std::string format_camera_report(const CameraReport& c) {
       "camera: {} frames scheduled, {} triggered, {} read, {} taken by the frontend (mean "
       "intensity {:.1f}, {} exposure-mid errors)\n",
       c.scheduled, c.triggered, c.reader.frames, c.sink.taken, c.mean_intensity, c.mid_errors);
+  if (!c.scene.empty())
+    out += fmt::format(
+        "camera scene: {} ({} landmarks, td {} s): {} frames rendered, {} refused, up to {} "
+        "landmarks in a frame\n",
+        c.scene, c.scene_landmarks, c.scene_td_s, c.scene_rendered, c.scene_refused,
+        c.scene_max_visible);
   out += fmt::format(
       "camera drops: {} lost on the link (fault), {} no free capture buffer, {} sequence gaps "
       "seen, {} ring full, {} late (released unseen)\n",
@@ -242,6 +338,14 @@ std::string format_camera_report(const CameraReport& c) {
         c.mean_track_length, c.track_ms_median, c.track_ms_p99, c.track_ms_max);
   else
     out += "camera frontend: off (camera.frontend: false)\n";
+  if (c.frontend && c.imu_rotation)
+    out += fmt::format(
+        "camera IMU rotation: {} frames given one ({} extrapolated at the end), largest {:.2f} "
+        "deg between frames, gyro bias {}\n",
+        c.rotation_frames, c.rotation_extrapolated, c.rotation_deg_max,
+        c.rotation_bias ? "from the navigation" : "not at hand (raw gyro)");
+  else if (c.frontend)
+    out += "camera IMU rotation: none\n";
   return out;
 }
 

@@ -613,6 +613,20 @@ Status Firmware::open_camera(sim::SimBackend& backend, const replay::ReplaySet& 
   o.pattern_seed = set.camera_seed;
   o.frontend = config_.camera.frontend;
   o.frontend_config.max_features = config_.camera.max_features;
+  if (LandmarkScene::present(set.dir)) {
+    // A simulated folder with its landmark field: the sensor sees it.
+    auto scene = LandmarkScene::load(set.dir, offset_ns);
+    if (!scene.ok())
+      return scene.error().with_context("replay");
+    o.scene = std::move(*scene);
+    o.r_bc = o.scene->camera().mount.r_bc;
+  }
+  // The IMU rotation between frames; a test pattern does not move with the vehicle.
+  if (o.frontend && config_.camera.imu_rotation && o.scene && nav_) {
+    camera_imu_ring_ = std::make_unique<SpscRing<ImuSample>>(config_.rings.imu_samples);
+    o.imu = camera_imu_ring_.get();
+    o.nav = &nav_->handover();
+  }
   o.trigger_ns.reserve(schedule->exposure_start.size());
   for (const GpsTime& t : schedule->exposure_start)
     o.trigger_ns.push_back(t.ns() + offset_ns);
@@ -1007,6 +1021,8 @@ void Firmware::on_imu_sample(const ImuSample& sample) {
   if (!nav_)
     return;
   nav_->on_imu(sample);
+  if (camera_imu_ring_)
+    (void)camera_imu_ring_->try_push(sample);  // full: counted in its overflow
   if (!export_)
     return;
   const timing::GpsConversion gps = nav_->clock().to_gps(sample.t.ns());

@@ -111,11 +111,19 @@ bool SimMt9v034::next_frame_locked(SimFrameRecord& out) const {
   return true;
 }
 
-void SimMt9v034::render_locked(std::uint64_t index, const SimFrameTiming& timing) {
+void SimMt9v034::render_locked(const SimFrameRecord& frame, const SimFrameTiming& timing) {
+  const std::uint64_t index = frame.index;
   const std::size_t width = regs_[kRegWidth];
   const std::size_t height = regs_[kRegHeight];
   if (image_.size() != width * height)
     image_.resize(width * height);
+  if (config_.scene) {
+    config_.scene->render(frame.exposure_mid_ns(), image_, static_cast<std::uint32_t>(width),
+                          static_cast<std::uint32_t>(height), static_cast<std::uint32_t>(width));
+    for (std::size_t b = 0; b < 8 && b < width && height > 0; ++b)
+      image_[b] = static_cast<std::uint8_t>(index >> (8 * b));
+    return;
+  }
   const double scale = (regs_[kRegGain] / 16.0) * (static_cast<double>(timing.exposure_ns) /
                                                    static_cast<double>(kReferenceExposureNs));
   const auto level = [scale](double v) {
@@ -143,7 +151,7 @@ Result<std::size_t> SimMt9v034::feed(SimCamera& camera, std::int64_t until_ns,
   SimFrameRecord rec;
   while (next_frame_locked(rec) && rec.stamp_ns <= until_ns) {
     const SimFrameTiming t = timing_locked();
-    render_locked(rec.index, t);
+    render_locked(rec, t);
     ++frames_;
     if (snapshot_locked()) {
       trigger_head_ = (trigger_head_ + 1) % triggers_.size();

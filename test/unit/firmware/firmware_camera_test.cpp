@@ -356,3 +356,106 @@ TEST(FirmwareCamera,
 
 }  // namespace
 }  // namespace gici::fw
+
+namespace gici::fw {
+namespace {
+
+// What is simulated: gici-sim (seed 3) drives 3 s still, accelerates to
+// 8 m/s, turns 90 deg right on a 40 m radius (11.5 deg/s), cruises, stops;
+// with --landmarks it lays a landmark field on both sides of the road
+// (landmarks.csv) and the replay's MT9V034 model renders it from the truth
+// pose at each frame's exposure mid (a forward camera, 752x480, f 460 px,
+// radial-tangential lens) instead of its checkerboard. The frontend runs on
+// those pixels; once with the gyro-integrated rotation between frames handed
+// over (camera.imu_rotation), once without.
+struct SceneRun {
+  CameraReport camera;
+  double turn_tracked = 0.0;  // features carried over per frame inside the turn
+};
+
+SceneRun run_scene(const fs::path& folder, bool imu_rotation) {
+  FirmwareConfig cfg = folder_config(folder);
+  cfg.camera.frontend = true;
+  cfg.camera.imu_rotation = imu_rotation;
+  const CameraRun r = run_to_end(cfg);
+  SceneRun out{r.report.camera, 0.0};
+  // The turn: 9.9 s .. 17.8 s after the first frame (the trajectory's
+  // segments; the gyro z rate is above 0.15 rad/s there).
+  if (r.frames.empty())
+    return out;
+  std::size_t n = 0;
+  double sum = 0.0;
+  for (const CameraFrameRecord& f : r.frames) {
+    const double t = static_cast<double>(f.exposure_mid_ns - r.frames[0].exposure_mid_ns) * 1e-9;
+    if (t >= 10.5 && t <= 17.5) {
+      sum += f.tracked;
+      ++n;
+    }
+  }
+  out.turn_tracked = n > 0 ? sum / static_cast<double>(n) : 0.0;
+  return out;
+}
+
+TEST(FirmwareCameraScene,
+     GivenASimulatedFolderWithLandmarksThenTheFrontendTracksTheRenderedLandmarksThroughTheTurn) {
+  const fs::path d = temp_dir("scene");
+  fs::remove_all(d);
+  fs::create_directories(d);
+  {
+    std::ofstream sc(d / "turn.yaml");
+    sc << "trajectory:\n  segments:\n    - {kind: stop, duration_s: 3}\n"
+          "    - {kind: accelerate, speed_m_s: 8}\n"
+          "    - {kind: turn, angle_deg: 90, radius_m: 40}\n"
+          "    - {kind: cruise, duration_s: 3}\n    - {kind: decelerate}\n"
+          "    - {kind: stop, duration_s: 2}\n"
+          "camera:\n  intrinsics: {k1: -0.25, k2: 0.06, p1: 0.0002, p2: -0.0001}\n";
+  }
+  const fs::path out = d / "sim";
+  ASSERT_EQ(run_command(kGiciSim + " --seed 3 -c " + (d / "turn.yaml").string() +
+                        " --camera-rate 20 --landmarks -o " + out.string()),
+            0);
+  const SceneRun with = run_scene(out, true);
+  const SceneRun without = run_scene(out, false);
+  std::printf("with the IMU rotation:\n%s  turn: %.1f features carried per frame\n",
+              format_camera_report(with.camera).c_str(), with.turn_tracked);
+  std::printf("without:\n%s  turn: %.1f features carried per frame\n",
+              format_camera_report(without.camera).c_str(), without.turn_tracked);
+  for (const SceneRun* r : {&with, &without}) {
+    const CameraReport& c = r->camera;
+    ASSERT_TRUE(c.present);
+    ASSERT_TRUE(c.frontend);
+    // Every frame drawn from the field, none refused; each one tracked.
+    EXPECT_EQ(c.scene_rendered, c.scheduled);
+    EXPECT_EQ(c.scene_refused, 0u);
+    EXPECT_EQ(c.scene_landmarks, 186u);
+    EXPECT_EQ(c.frontend_frames, c.scheduled);
+    EXPECT_EQ(c.frontend_errors, 0u);
+    // The background is the renderer's grey 90 with the corners on it.
+    EXPECT_NEAR(c.mean_intensity, 90.0, 1.5);
+    // Measured: 28.0 / 28.2 features per frame with / without the rotation;
+    // inlier ratio 0.935 / 0.968; finished tracks 8.0 / 11.7 frames long.
+    // The bounds sit below with room for the threads' timing (the frontend
+    // sees the same frames; only the rotation's samples may differ).
+    EXPECT_GT(c.mean_features, 20.0);
+    EXPECT_GT(c.inlier_ratio, 0.85);
+    EXPECT_GT(c.mean_track_length, 5.0);
+  }
+  EXPECT_TRUE(with.camera.imu_rotation);
+  EXPECT_FALSE(without.camera.imu_rotation);
+  // Every frame but the first (and one whose samples were not yet in the ring).
+  EXPECT_GE(with.camera.rotation_frames, with.camera.scheduled - 3);
+  // The turn's 11.5 deg/s at 20 Hz: 0.57 deg between frames.
+  EXPECT_NEAR(with.camera.rotation_deg_max, 0.58, 0.05);
+  EXPECT_TRUE(with.camera.rotation_bias);
+  // Through the turn the rotation does not help on this scene: measured 30.1
+  // features carried per frame with it, 34.3 without (the landmarks are
+  // 6..25 m beside the road, so the translation moves them as much as the
+  // turn does, and the rotation-only first guess is no nearer). Both keep
+  // most of the ~37 features tracked there.
+  EXPECT_GT(with.turn_tracked, 25.0);
+  EXPECT_GT(without.turn_tracked, 25.0);
+  fs::remove_all(d);
+}
+
+}  // namespace
+}  // namespace gici::fw

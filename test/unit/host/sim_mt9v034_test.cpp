@@ -232,6 +232,45 @@ TEST(SimMt9v034, GivenTheTestPattern_WhenFramesAreRendered_ThenTheyAreDeterminis
   EXPECT_GT(count(a4, 255), 100'000);
 }
 
+// A scene standing in for the renderer: each frame a grey level from its
+// exposure mid, and the calls recorded.
+class StampScene final : public SceneImageSource {
+ public:
+  void render(std::int64_t exposure_mid_ns, std::span<std::uint8_t> image, std::uint32_t width,
+              std::uint32_t height, std::uint32_t stride_bytes) noexcept override {
+    mids.push_back(exposure_mid_ns);
+    const auto level = static_cast<std::uint8_t>((exposure_mid_ns / 1'000'000) % 251);
+    for (std::uint32_t y = 0; y < height; ++y)
+      std::fill_n(image.data() + static_cast<std::size_t>(y) * stride_bytes, width, level);
+  }
+  std::vector<std::int64_t> mids;
+};
+
+TEST(SimMt9v034, GivenAScene_WhenTriggered_ThenEachFrameIsTheScenesImageAtItsExposureMid) {
+  auto scene = std::make_shared<StampScene>();
+  scene->mids.reserve(4);
+  SimMt9v034Config mc;
+  mc.scene = scene;
+  Rig rig(mc);
+  rig.write(0x07, 0x0398);  // snapshot
+  rig.write(0x0B, 100);     // 3.180 ms exposure
+  SimCamera camera("camera", rig.clock, camera_config());
+  ASSERT_TRUE(camera.start().ok());
+  const std::int64_t pulse = rig.clock.now() + 7'000'000;
+  rig.model->trigger(pulse);
+  std::vector<std::uint8_t> pixels;
+  const SimFrameRecord rec = rig.next(camera, &pixels);
+  ASSERT_EQ(scene->mids.size(), 1u);
+  EXPECT_EQ(scene->mids[0], rec.exposure_mid_ns());
+  EXPECT_EQ(scene->mids[0], pulse + 3'180'451 / 2);
+  ASSERT_EQ(pixels.size(), 752u * 480u);
+  const auto level = static_cast<std::uint8_t>((rec.exposure_mid_ns() / 1'000'000) % 251);
+  // The scene's pixels (not scaled by gain or exposure), the counter in the first 8.
+  EXPECT_EQ(std::count(pixels.begin() + 8, pixels.end(), level),
+            static_cast<std::ptrdiff_t>(pixels.size() - 8));
+  EXPECT_EQ(pixels[0], 0);
+}
+
 TEST(SimMt9v034, GivenAWindowOtherThanTheCamera_WhenFed_ThenThePushErrorNamesTheSizes) {
   Rig rig;
   rig.write(0x04, 640);

@@ -94,6 +94,11 @@ struct CameraConfig {
   static constexpr int kMaxFeatures = 2000;
   bool frontend = true;
   int max_features = 150;
+  // The gyro-integrated rotation between frames handed to the frontend
+  // (its KLT first guesses); a replay's test pattern does not move with the
+  // vehicle and gets none. Off by default: on the simulated street scene it
+  // keeps fewer tracks through a turn (docs/architecture.md, camera pipeline).
+  bool imu_rotation = false;
   bool operator==(const CameraConfig&) const = default;
 };
 

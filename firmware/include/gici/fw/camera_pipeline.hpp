@@ -9,8 +9,19 @@
 //   frontend thread:  CameraFrameSink: takes each frame, records its
 //                     exposure-mid time and the mean of its pixels, runs the
 //                     visual frontend (estimator/vision frontend.hpp) on it
-//                     (camera.frontend; without the IMU rotation yet), times
+//                     (camera.frontend) with the IMU rotation since the
+//                     previous frame (camera.imu_rotation, below), times
 //                     that call (steady clock), releases the frame.
+//
+// IMU rotation: the estimator thread copies each IMU sample (body frame)
+// into an SPSC ring (Options::imu, never waited for: a full ring counts the
+// sample lost); the frontend thread pops the samples up to the frame's
+// exposure mid and integrates the gyro (trapezoidal rate, minus the
+// navigation's gyro bias when its LatestValue has one, else raw), the rest
+// of the interval extrapolated at the last rate when the samples have not
+// arrived yet; R_cur_prev = R_bc^T R_prev_cur^T R_bc with the camera mount
+// R_bc. The frontend's output then depends on the threads' timing (the
+// navigation does not: nothing flows back).
 //
 // Drops by cause: lost on the link (the camera_drop fault; the reader sees
 // the sequence gap), no free capture buffer (real time only; a lossless
@@ -27,10 +38,15 @@
 #include <thread>
 #include <vector>
 
+#include "gici/core/imu.hpp"
+#include "gici/core/latest_value.hpp"
 #include "gici/core/result.hpp"
+#include "gici/core/spsc_ring.hpp"
 #include "gici/core/wake_signal.hpp"
+#include "gici/estimator/ins/loose_coupling.hpp"
 #include "gici/estimator/vision/frontend.hpp"
 #include "gici/fw/camera_stage.hpp"
+#include "gici/fw/landmark_scene.hpp"
 #include "gici/fw/threads.hpp"
 #include "gici/mt9v034/mt9v034.hpp"
 #include "gici/sim/sim_triggered_camera.hpp"
@@ -45,6 +61,13 @@ struct CameraReport {
   bool present = false;
   std::string source;  // the frame-time file
   std::string sensor;  // what the driver set up
+  // A simulated folder's landmark field (landmark_scene.hpp) in place of the test pattern.
+  std::string scene;  // landmarks.csv, "" without
+  std::size_t scene_landmarks = 0;
+  double scene_td_s = 0.0;
+  std::uint64_t scene_rendered = 0;  // frames drawn
+  std::uint64_t scene_refused = 0;
+  std::size_t scene_max_visible = 0;  // landmarks drawn in one frame, at most
   bool lossless = false;
   std::uint64_t scheduled = 0;        // frames in the recording
   std::uint64_t triggered = 0;        // exposure pulses given to the sensor
@@ -67,8 +90,13 @@ struct CameraReport {
   std::uint64_t keyframes = 0;
   double mean_features = 0.0;  // per frame tracked
   double inlier_ratio = 0.0;
-  double mean_track_length = 0.0;  // finished tracks, frames
-  double track_ms_median = 0.0;    // wall time of one frame's track()
+  double mean_track_length = 0.0;           // finished tracks, frames
+  bool imu_rotation = false;                // handed to the frontend
+  std::uint64_t rotation_frames = 0;        // frames given a rotation
+  std::uint64_t rotation_extrapolated = 0;  // of them with samples missing at the end
+  bool rotation_bias = false;               // the navigation's gyro bias was at hand
+  double rotation_deg_max = 0.0;            // the largest between two frames
+  double track_ms_median = 0.0;             // wall time of one frame's track()
   double track_ms_p99 = 0.0;
   double track_ms_max = 0.0;
 };
@@ -99,6 +127,12 @@ class CameraPipeline {
     bool frontend = true;  // camera.frontend
     vision::FrontendConfig frontend_config;
     vision::PinholeRadtan camera_model;  // the MT9V034 behind its lens
+    // What the sensor sees (null: its test pattern); its camera replaces camera_model.
+    std::shared_ptr<LandmarkScene> scene;
+    // The IMU rotation (null ring: none). The mount: camera axes in the body frame.
+    SpscRing<ImuSample>* imu = nullptr;
+    const LatestValue<ins::LcSnapshot>* nav = nullptr;
+    Eigen::Matrix3d r_bc = scenario::CameraMount{}.r_bc;
   };
   // Adds the sensor model to `backend` ("camera_i2c", "camera"), brings the
   // driver up (on the calling thread: nothing else moves the clock yet).
@@ -119,6 +153,8 @@ class CameraPipeline {
   CameraPipeline() = default;
   void frontend_loop();
   void track(const CameraFrame& frame, CameraFrameRecord& record);
+  // The rotation since the previous frame, from the IMU ring.
+  vision::FrameMotion imu_motion(std::int64_t t_ns);
 
   Options options_;
   std::shared_ptr<sim::SimMt9v034> model_;
@@ -140,6 +176,15 @@ class CameraPipeline {
   std::uint64_t mid_errors_ = 0;
   std::int64_t expected_offset_ns_ = 0;  // exposure_ns / 2
   std::size_t next_expected_ = 0;
+  // IMU integration (frontend thread).
+  Eigen::Matrix3d r_prev_cur_ = Eigen::Matrix3d::Identity();  // body, since the previous frame
+  std::int64_t gyro_t_ns_ = -1;                               // integrated up to
+  Eigen::Vector3d gyro_rate_ = Eigen::Vector3d::Zero();       // at gyro_t_ns_
+  bool have_frame_ = false;
+  std::uint64_t rotation_frames_ = 0;
+  std::uint64_t rotation_extrapolated_ = 0;
+  bool rotation_bias_ = false;
+  double rotation_deg_max_ = 0.0;
   Status status_;
   std::thread camera_thread_;
   std::thread frontend_thread_;

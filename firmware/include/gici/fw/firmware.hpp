@@ -312,6 +312,9 @@ class Firmware {
   bool lockstep_ = false;
   // IMU-rate export: estimator thread -> export ring -> export stage.
   std::unique_ptr<SpscRing<ImuSample>> export_ring_;
+  // Each IMU sample for the camera's frontend (its rotation between frames),
+  // pushed by the estimator thread, never waited for.
+  std::unique_ptr<SpscRing<ImuSample>> camera_imu_ring_;
   WakeSignal export_ready_;
   std::atomic<bool> export_input_done_{false};
   std::unique_ptr<ExportStage> export_;

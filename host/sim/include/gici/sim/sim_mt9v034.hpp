@@ -26,7 +26,10 @@
 //  - the image: a deterministic test pattern (a checkerboard of 32-pixel
 //    squares moving by a seed-dependent step per frame, brightness scaled by
 //    the analog gain and the exposure), its first 8 pixels of row 0 carrying
-//    the frame counter (little endian) so a consumer can check order.
+//    the frame counter (little endian) so a consumer can check order; or,
+//    with a scene (SimMt9v034Config::scene), the scene's image of the
+//    frame's exposure mid (board time), its first 8 pixels the counter too
+//    (the scene's levels are its own: gain and exposure do not scale them).
 // Left out: context B, binning, HDR, AEC/AGC behaviour (the enable bits are
 // stored only), LVDS, black level, the row noise correction, the test
 // pattern register, 8-bit (byte-wise) register access.
@@ -42,6 +45,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <mutex>
 #include <span>
 #include <vector>
@@ -53,12 +57,26 @@
 
 namespace gici::sim {
 
+// What the sensor looks at: the image of the frame whose exposure is centred
+// on exposure_mid_ns (board time). Implemented outside host/sim (a scene
+// renderer); called from feed() with the model's lock held, so it must not
+// call back into the model, and should not allocate.
+class SceneImageSource {
+ public:
+  virtual ~SceneImageSource() = default;
+  // Fills width x height GREY pixels (rows stride_bytes apart) of `image`.
+  virtual void render(std::int64_t exposure_mid_ns, std::span<std::uint8_t> image,
+                      std::uint32_t width, std::uint32_t height,
+                      std::uint32_t stride_bytes) noexcept = 0;
+};
+
 struct SimMt9v034Config {
   std::uint8_t address = 0x48;  // 7-bit (S_CTRL_ADR1/0 low: 0x90 / 0x91 as 8-bit)
   double pixel_clock_hz = 26.6e6;
   std::uint64_t pattern_seed = 1;
   // Which instant the capture stamps (and when the frame is pushed into the camera).
   hal::FrameTimestamp timestamp_kind = hal::FrameTimestamp::kEndOfFrame;
+  std::shared_ptr<SceneImageSource> scene;  // null: the test pattern
 };
 
 // The timing the model's registers imply now (pixel clocks and ns).
@@ -142,7 +160,7 @@ class SimMt9v034 final : public I2cRegisterModel {
   [[nodiscard]] bool snapshot_locked() const;
   // The next frame (not yet pushed) or false when none is scheduled.
   bool next_frame_locked(SimFrameRecord& out) const;
-  void render_locked(std::uint64_t index, const SimFrameTiming& timing);
+  void render_locked(const SimFrameRecord& frame, const SimFrameTiming& timing);
   [[nodiscard]] std::int64_t ns_of(std::int64_t px) const noexcept;
 
   SimClock& clock_;
