@@ -20,8 +20,10 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <memory>
 #include <random>
@@ -29,6 +31,8 @@
 #include <utility>
 #include <vector>
 
+#include "../../support/gici_test_emulator.hpp"
+#include "gici/core/alloc_counter.hpp"
 #include "gici/core/constants.hpp"
 #include "gici/core/geodesy.hpp"
 #include "gici/core/signal_biases.hpp"
@@ -308,6 +312,18 @@ TEST_F(PppBiasSimulated, GivenPhaseOsbsWhenPppArRunsOnTheBiasedDataThenItFixesAs
   pos::PosOptions ar_bsx = options(true, "ar_bsx.pos");
   ar_bsx.ppp.ambiguity_resolution = true;
   ar_bsx.bias = {dir_ + "/sim.bsx"};
+  // Allocations inside the filter's update (biases and AR), after the first epoch.
+  alloc::Mark mark;
+  int epochs = 0;
+  std::uint64_t allocations = 0;
+  ar_bsx.before_ppp_epoch = [&](GpsTime, const gnss::SppSolution&) -> Status {
+    mark.reset();
+    return Status::success();
+  };
+  ar_bsx.after_ppp_epoch = [&](const gnss::PppSolution&) {
+    if (epochs++ > 0)
+      allocations += mark.thread_allocations();
+  };
   auto with_bsx = pos::run(ar_bsx);
   ASSERT_TRUE(with_bsx.ok()) << with_bsx.error().message();
   const Track a = read_track(ar.output);
@@ -326,6 +342,9 @@ TEST_F(PppBiasSimulated, GivenPhaseOsbsWhenPppArRunsOnTheBiasedDataThenItFixesAs
               0.02 * static_cast<double>(plain->ppp.ar_fixed));
   EXPECT_EQ(with_bsx->ppp.ar_guard_refused, 0U);
   EXPECT_LT(rms_3d(b, *truth_, from), 0.02);
+  ASSERT_TRUE(alloc::hook_installed());
+  EXPECT_EQ(allocations, 0U) << "PppSolver::update with biases allocated over " << epochs
+                             << " epochs";
 }
 
 TEST_F(PppBiasSimulated, GivenABiasSinexWithoutOneSatellitesL2wOsbThenThatSatelliteIsLeftOut) {
@@ -345,6 +364,40 @@ TEST_F(PppBiasSimulated, GivenABiasSinexWithoutOneSatellitesL2wOsbThenThatSatell
                          std::to_string(c.satellites_left_out)),
             std::string::npos)
       << summary;
+}
+
+TEST_F(PppBiasSimulated, GivenABadBiasFileOrABiasOutsidePppWhenRunThenTheErrorSaysWhy) {
+  // The first record (line 8) with the unit "m": an error naming the file and the line.
+  std::ifstream in(dir_ + "/sim.bsx");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t at = text.find(" ns   ");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 6, " m    ");
+  const std::string bad = dir_ + "/bad_unit.bsx";
+  std::ofstream(bad) << text;
+  pos::PosOptions o = options(true, "bad.pos");
+  o.bias = {bad};
+  auto ran = pos::run(o);
+  ASSERT_FALSE(ran.ok());
+  EXPECT_EQ(ran.error().message(), bad + ":8: unknown unit 'm' (ns, cyc)");
+  // Not for SPP, and not with SSR (the stream's own biases match its clocks).
+  pos::PosOptions spp = options(true, "spp.pos");
+  spp.mode = pos::Mode::kSpp;
+  spp.sp3.clear();
+  spp.clock.clear();
+  spp.bias = {dir_ + "/sim.bsx"};
+  auto refused = pos::run(spp);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().message(), "--bias is for --mode ppp and ppp-tc");
+  pos::PosOptions with_ssr = options(true, "ssr.pos");
+  with_ssr.sp3.clear();
+  with_ssr.clock.clear();
+  with_ssr.ssr = {dir_ + "/sim.bsx"};
+  with_ssr.bias = {dir_ + "/sim.bsx"};
+  refused = pos::run(with_ssr);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message().find("--bias with --ssr"), std::string::npos)
+      << refused.error().message();
 }
 
 // SSR generated every 5 s from the simulator's SP3 and clock files (as
@@ -414,6 +467,23 @@ TEST_F(PppBiasSimulated, GivenSsrFromTheSimulatorsProductsWhenPppTcRunsThenItEqu
   // resolution) of the SP3/clock files interpolated against the broadcast
   // orbits the simulator used.
   EXPECT_LT(diff, 0.01);
+
+  // The command line: --mode ppp-tc with --ssr reaches the same pipeline
+  // (without the corrections it would refuse to run: no orbits and clocks).
+  // With the command's defaults for what options() sets explicitly (e.g.
+  // the SPP frequencies) it agrees to millimetres (measured 2.1 mm), not
+  // bit for bit.
+  const std::string cli_out = dir_ + "/ppp_tc_ssr_cli.pos";
+  const std::string cmd = test::emulator_prefix() + std::string(GICI_BINARY_DIR) +
+                          "/tools/pos/gici-pos -q --mode ppp-tc --systems G --elevation-mask 10 "
+                          "--no-solid-tide --no-windup --missing-sat-antenna com --smoothing 0 "
+                          "--imu " +
+                          dir_ + "/imu.csv --lever-arm 0.4,0,-1.1 --ssr " + ssr_file + " -o " +
+                          cli_out + " " + dir_ + "/rover.obs " + dir_ + "/nav.rnx";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const Track c = read_track(cli_out);
+  ASSERT_EQ(c.size(), b.size());
+  EXPECT_LT(rms_3d(c, b), 0.01);
 }
 
 }  // namespace
