@@ -457,5 +457,25 @@ TEST(FirmwareCameraScene,
   fs::remove_all(d);
 }
 
+// GIVEN a folder with a landmark field but no scenario.yaml (the truth and
+// the camera are not known), then one whose landmarks.csv has a bad line
+// THEN the replay refuses to start and the error names the file.
+TEST(FirmwareCameraScene, GivenALandmarkFieldWithoutItsScenarioOrWithABadLineThenTheErrorNamesIt) {
+  const fs::path d = variant("scene_bad", true, "");
+  fs::remove(d / "scenario.yaml");
+  std::ofstream(d / "landmarks.csv") << "id,x_m,y_m,z_m\n1,-3961900,3349000,3698200\n";
+  auto fw = Firmware::create(folder_config(d), "");
+  ASSERT_FALSE(fw.ok());
+  EXPECT_NE(fw.error().message().find("scenario.yaml: cannot open"), std::string::npos)
+      << fw.error().message();
+  fs::copy_file(camera_folder() / "scenario.yaml", d / "scenario.yaml");
+  std::ofstream(d / "landmarks.csv") << "# field\nid,x_m,y_m,z_m\n1,-3961900,x,3698200\n";
+  fw = Firmware::create(folder_config(d), "");
+  ASSERT_FALSE(fw.ok());
+  EXPECT_NE(fw.error().message().find("landmarks.csv:3: an id or an ECEF coordinate"),
+            std::string::npos)
+      << fw.error().message();
+}
+
 }  // namespace
 }  // namespace gici::fw
