@@ -19,6 +19,9 @@ target_link_libraries(gici_estimator_ins PUBLIC gici_estimator_graph)
 target_link_libraries(gici_estimator_ins PUBLIC gici_estimator_gnss)
 # The visual factors (estimator/vision) are residual blocks of the graph core.
 target_link_libraries(gici_estimator_vision PUBLIC gici_estimator_graph)
+# The visual window (estimator/vision visual_window) augments the loosely
+# coupled estimator's graph (ins::StateAugment).
+target_link_libraries(gici_estimator_vision PUBLIC gici_estimator_ins)
 # The visual frontend (estimator/vision) tracks corners with OpenCV; its
 # headers do not expose OpenCV.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc video calib3d)

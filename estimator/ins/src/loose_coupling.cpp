@@ -1119,6 +1119,10 @@ struct LcEstimator::Impl {
       return make_error(Errc::kOutOfRange, "LC: state at {:.3f} s has no IMU interval",
                         t.since_epoch().to_seconds());
     GICI_RETURN_IF_ERROR(append_from(head, t));
+    // The augment's factors read the attitude block as a unit quaternion
+    // (block_math quaternion_to_rotation); the prediction's may not be.
+    Eigen::Map<Eigen::Vector4d> q(graph->values(blocks_of(newest).q));
+    q.normalize();
     ++counters.augment_states;
     (void)add_motion_constraints(t);
     pending_start = t;
