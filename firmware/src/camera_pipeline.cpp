@@ -15,6 +15,10 @@
 namespace gici::fw {
 namespace {
 
+// The largest gyro bias taken from the navigation (rad/s; 5 deg/s, five
+// times the BMI088's zero-rate offset bound): beyond it the estimate is wrong.
+constexpr double kMaxGyroBiasRadS = 5.0 * kPi / 180.0;
+
 // The camera thread's wait (board time): a stop request is seen at least this often.
 constexpr std::int64_t kCameraWaitTimeoutNs = 200'000'000;
 
@@ -142,6 +146,12 @@ void CameraPipeline::track(const CameraFrame& frame, CameraFrameRecord& record) 
   const auto start = std::chrono::steady_clock::now();
   const vision::FrameMotion motion =
       options_.imu != nullptr ? imu_motion(frame.exposure_mid_ns) : vision::FrameMotion{};
+  if (motion.has_rotation) {
+    const Eigen::AngleAxisd aa(motion.R_cur_prev);
+    const Eigen::Vector3d phi = aa.angle() * aa.axis();
+    record.rotation_rad = {static_cast<float>(phi.x()), static_cast<float>(phi.y()),
+                           static_cast<float>(phi.z())};
+  }
   auto f = frontend_->track(image, static_cast<double>(frame.exposure_mid_ns) * 1e-9, motion);
   const auto end = std::chrono::steady_clock::now();
   record.track_ms = std::chrono::duration<float, std::milli>(end - start).count();
@@ -171,9 +181,15 @@ vision::FrameMotion CameraPipeline::imu_motion(std::int64_t t_ns) {
   Eigen::Vector3d bias = Eigen::Vector3d::Zero();
   ins::LcSnapshot nav;
   if (options_.nav != nullptr && options_.nav->try_read(&nav) &&
-      nav.status != ins::LcStatus::kAligning) {
-    bias = Eigen::Vector3d(nav.gyro_bias_rad_s[0], nav.gyro_bias_rad_s[1], nav.gyro_bias_rad_s[2]);
-    rotation_bias_ = true;
+      nav.status == ins::LcStatus::kNavigating) {
+    const Eigen::Vector3d b(nav.gyro_bias_rad_s[0], nav.gyro_bias_rad_s[1], nav.gyro_bias_rad_s[2]);
+    // A bias beyond any the gyro can have is the estimate's fault: raw rates instead.
+    if (b.allFinite() && b.norm() <= kMaxGyroBiasRadS) {
+      bias = b;
+      rotation_bias_ = true;
+    } else {
+      ++rotation_bias_refused_;
+    }
   }
   const auto step = [&](const Eigen::Vector3d& rate, std::int64_t dt_ns) {
     return exp_so3((rate - bias) * (static_cast<double>(dt_ns) * 1e-9));
@@ -288,6 +304,7 @@ CameraReport CameraPipeline::report() const {
     c.rotation_frames = rotation_frames_;
     c.rotation_extrapolated = rotation_extrapolated_;
     c.rotation_bias = rotation_bias_;
+    c.rotation_bias_refused = rotation_bias_refused_;
     c.rotation_deg_max = rotation_deg_max_;
     std::vector<float> ms;
     ms.reserve(frames_.size());
@@ -341,9 +358,10 @@ std::string format_camera_report(const CameraReport& c) {
   if (c.frontend && c.imu_rotation)
     out += fmt::format(
         "camera IMU rotation: {} frames given one ({} extrapolated at the end), largest {:.2f} "
-        "deg between frames, gyro bias {}\n",
+        "deg between frames, gyro bias {} ({} frames refused the navigation's, over 5 deg/s)\n",
         c.rotation_frames, c.rotation_extrapolated, c.rotation_deg_max,
-        c.rotation_bias ? "from the navigation" : "not at hand (raw gyro)");
+        c.rotation_bias ? "from the navigation" : "not at hand (raw gyro)",
+        c.rotation_bias_refused);
   else if (c.frontend)
     out += "camera IMU rotation: none\n";
   return out;

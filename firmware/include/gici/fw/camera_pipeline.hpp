@@ -17,7 +17,8 @@
 // into an SPSC ring (Options::imu, never waited for: a full ring counts the
 // sample lost); the frontend thread pops the samples up to the frame's
 // exposure mid and integrates the gyro (trapezoidal rate, minus the
-// navigation's gyro bias when its LatestValue has one, else raw), the rest
+// navigation's gyro bias when its LatestValue has one while navigating and
+// it is within 5 deg/s, else raw), the rest
 // of the interval extrapolated at the last rate when the samples have not
 // arrived yet; R_cur_prev = R_bc^T R_prev_cur^T R_bc with the camera mount
 // R_bc. The frontend's output then depends on the threads' timing (the
@@ -30,6 +31,7 @@
 // are kept in a store sized for the schedule.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -95,6 +97,7 @@ struct CameraReport {
   std::uint64_t rotation_frames = 0;        // frames given a rotation
   std::uint64_t rotation_extrapolated = 0;  // of them with samples missing at the end
   bool rotation_bias = false;               // the navigation's gyro bias was at hand
+  std::uint64_t rotation_bias_refused = 0;  // frames whose navigation bias was beyond 5 deg/s
   double rotation_deg_max = 0.0;            // the largest between two frames
   double track_ms_median = 0.0;             // wall time of one frame's track()
   double track_ms_p99 = 0.0;
@@ -110,6 +113,9 @@ struct CameraFrameRecord {
   int tracked = 0;   // of them carried over from the previous frame
   bool keyframe = false;
   float track_ms = 0.0f;  // wall time of the frontend's call
+  // The IMU rotation handed over (camera.imu_rotation): R_cur_prev as a
+  // rotation vector in the camera frame (rad); zero without one.
+  std::array<float, 3> rotation_rad{};
 };
 
 class CameraPipeline {
@@ -184,6 +190,7 @@ class CameraPipeline {
   std::uint64_t rotation_frames_ = 0;
   std::uint64_t rotation_extrapolated_ = 0;
   bool rotation_bias_ = false;
+  std::uint64_t rotation_bias_refused_ = 0;
   double rotation_deg_max_ = 0.0;
   Status status_;
   std::thread camera_thread_;
