@@ -353,3 +353,45 @@ TEST(VisualWindow, GivenAFortySecondGnssOutageWhileDrivingThenSrrStaysFarCloserT
 
 }  // namespace
 }  // namespace gici::vision
+
+namespace gici::vision {
+namespace {
+
+TEST(
+    VisualWindow,
+    GivenTheCarStandingStillThenTurningOnTheSpotWithoutGnssThenNothingBreaksAndItDriftsAsTheInsAlone) {
+  Scenario sc;
+  sc.duration_s = 75.0;
+  sc.stop_s = 40.0;  // braking to 44 s, standing, then turning 3 rad over 55-65 s
+  sc.spin_s = 55.0;
+  sc.spin_rad = 3.0;
+  sc.outage_from = 46.0;
+  sc.outage_to = 1e9;
+  const SimRun srr = simulate(sc);
+  Scenario lc_only = sc;
+  lc_only.camera = false;
+  const SimRun lc = simulate(lc_only);
+  const Drive drive(sc.stop_s, sc.spin_s, sc.spin_rad);
+  Errors worst, end, lc_worst, lc_end;
+  errors_over(srr, drive, sc.outage_from, sc.duration_s + 1.0, &worst, &end);
+  errors_over(lc, drive, sc.outage_from, sc.duration_s + 1.0, &lc_worst, &lc_end);
+  std::printf("LC alone: worst 3D %.3f m, yaw %.3f deg\n", lc_worst.position_m, lc_worst.yaw_deg);
+  const VisualWindowCounters& c = srr.visual;
+  std::printf(
+      "standing 44-55 s, turning 55-65 s, no GNSS from 46 s: worst 3D %.3f m, yaw %.3f deg; at "
+      "the end %.3f m, %.3f deg; triangulations refused %llu of %llu attempts\n",
+      worst.position_m, worst.yaw_deg, end.position_m, end.yaw_deg,
+      static_cast<unsigned long long>(c.triangulations_refused),
+      static_cast<unsigned long long>(c.triangulations_refused + c.landmarks_triangulated));
+  EXPECT_TRUE(srr.all_finite);
+  EXPECT_EQ(srr.lc.augment_errors, 0u);
+  EXPECT_GT(c.triangulations_refused, 100u);
+  // Measured: SRR 8.69 m / 0.957 deg, LC alone (no zero-velocity
+  // constraint) 6.92 m / 0.958 deg: without parallax the camera adds
+  // nothing, and the window costs 1.8 m.
+  EXPECT_LT(worst.position_m, 1.4 * lc_worst.position_m);
+  EXPECT_LT(worst.yaw_deg, lc_worst.yaw_deg + 0.1);
+}
+
+}  // namespace
+}  // namespace gici::vision
