@@ -138,6 +138,9 @@ struct Scenario {
   bool camera = true;
   double stop_s = 1e9, spin_s = 1e9, spin_rad = 0.0;
   int window_size = 15;
+  // The solver's time budget; 0: LC's default. A budget makes the figures
+  // depend on the machine's load and the build (sanitizers are slower).
+  double max_solver_time_s = 0.0;
   // The camera-IMU offset is given (its estimation is not yet reliable).
   bool estimate_td = false;
   double td_initial_s = kTrueTdS;
@@ -168,6 +171,8 @@ SimRun simulate(const Scenario& sc) {
   ins::LcConfig lc_config;
   lc_config.lever_arm_body_m = kLever;
   lc_config.window_size = sc.window_size;
+  if (sc.max_solver_time_s > 0.0)
+    lc_config.max_solver_time_s = sc.max_solver_time_s;
   VisualWindowConfig vc;
   vc.focal_px = kFocalPx;
   vc.p_b_c = kCameraInBody;
@@ -367,6 +372,10 @@ TEST(
   sc.spin_rad = 3.0;
   sc.outage_from = 46.0;
   sc.outage_to = 1e9;
+  // Iterations alone bound the solves: the same figures in every build and
+  // under any load (with LC's 50 ms budget the drift ranged from 8.7 to 11.8 m
+  // with the load).
+  sc.max_solver_time_s = 1e3;
   const SimRun srr = simulate(sc);
   Scenario lc_only = sc;
   lc_only.camera = false;
@@ -388,7 +397,7 @@ TEST(
   EXPECT_GT(c.triangulations_refused, 100u);
   // Measured: SRR 8.69 m / 0.957 deg, LC alone (no zero-velocity
   // constraint) 6.92 m / 0.958 deg: without parallax the camera adds
-  // nothing, and the window costs 1.8 m.
+  // nothing, and the window costs 1.8 m (a known limit).
   EXPECT_LT(worst.position_m, 1.4 * lc_worst.position_m);
   EXPECT_LT(worst.yaw_deg, lc_worst.yaw_deg + 0.1);
 }
