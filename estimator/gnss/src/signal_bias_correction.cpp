@@ -43,21 +43,35 @@ SignalBiasCorrection::SignalBiasCorrection(const SignalBiasSet& biases) : set_(&
 
 SignalBiasCorrection::SignalBiasCorrection(const SsrStates& ssr) noexcept : ssr_(&ssr) {}
 
+namespace {
+
+// An SSR bias lookup's outcome: found; the record has other signals but not
+// this one (missing); no record, which is missing when the stream has biases
+// of this kind for the system at all, else none.
+BiasApplied ssr_outcome(SsrStates::BiasLookup lookup, bool system_has_biases) noexcept {
+  switch (lookup) {
+    case SsrStates::BiasLookup::kFound:
+      return BiasApplied::kSsr;
+    case SsrStates::BiasLookup::kNoSignal:
+      return BiasApplied::kMissing;
+    case SsrStates::BiasLookup::kNoRecord:
+      break;
+  }
+  return system_has_biases ? BiasApplied::kMissing : BiasApplied::kNone;
+}
+
+}  // namespace
+
 BiasApplied SignalBiasCorrection::code_bias_m(SatId sat, SignalCode code, GpsTime t,
                                               double* bias_m) const noexcept {
   *bias_m = 0.0;
   if (ssr_ != nullptr) {
     double b = 0.0;
-    switch (ssr_->code_bias_m(sat, code, t, &b)) {
-      case SsrStates::BiasLookup::kFound:
-        *bias_m = -b;  // "to be added to the pseudorange"
-        return BiasApplied::kSsr;
-      case SsrStates::BiasLookup::kNoSignal:
-        return BiasApplied::kMissing;
-      case SsrStates::BiasLookup::kNoRecord:
-        break;
-    }
-    return ssr_->has_code_biases(sat.system) ? BiasApplied::kMissing : BiasApplied::kNone;
+    const BiasApplied o =
+        ssr_outcome(ssr_->code_bias_m(sat, code, t, &b), ssr_->has_code_biases(sat.system));
+    if (o == BiasApplied::kSsr)
+      *bias_m = -b;  // "to be added to the pseudorange"
+    return o;
   }
   if (set_ == nullptr || !code_systems_[index_of(sat.system)])
     return BiasApplied::kNone;
@@ -85,16 +99,11 @@ BiasApplied SignalBiasCorrection::phase_bias_cycles(SatId sat, SignalCode code, 
   *bias_cycles = 0.0;
   if (ssr_ != nullptr) {
     double b = 0.0;
-    switch (ssr_->phase_bias_m(sat, code, t, &b)) {
-      case SsrStates::BiasLookup::kFound:
-        *bias_cycles = -b / wavelength_m;  // "to be added to the phase"
-        return BiasApplied::kSsr;
-      case SsrStates::BiasLookup::kNoSignal:
-        return BiasApplied::kMissing;
-      case SsrStates::BiasLookup::kNoRecord:
-        break;
-    }
-    return ssr_->has_phase_biases(sat.system) ? BiasApplied::kMissing : BiasApplied::kNone;
+    const BiasApplied o =
+        ssr_outcome(ssr_->phase_bias_m(sat, code, t, &b), ssr_->has_phase_biases(sat.system));
+    if (o == BiasApplied::kSsr)
+      *bias_cycles = -b / wavelength_m;  // "to be added to the phase"
+    return o;
   }
   if (set_ == nullptr || !phase_systems_[index_of(sat.system)])
     return BiasApplied::kNone;
