@@ -62,6 +62,10 @@ PosRun run_pos(const std::string& rover, const std::string& base,
     o.rtk.systems[static_cast<std::size_t>(s)] = true;
   }
   o.rtk.frequencies = frequencies;
+  // Iterations alone stop the solves: the asserted figures are the
+  // algorithm's, not the machine's (a 50 ms wall-time budget under ASan and
+  // load cut solves short enough to lose fixes).
+  o.rtk.max_solver_time_s = 1e3;
   if (antennas)
     o.receiver_antex = kData + "rcv_ant_rtk.atx";
   o.output = (std::filesystem::temp_directory_path() /

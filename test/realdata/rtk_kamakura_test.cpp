@@ -42,8 +42,11 @@ RtkRun run_rtk(const std::string& rover, const std::string& base,
     o.rtk.systems[static_cast<std::size_t>(s)] = true;
   }
   o.rtk.frequencies = 2;
-  if (max_solver_time_s > 0.0)
-    o.rtk.max_solver_time_s = max_solver_time_s;
+  // The figures asserted here are the algorithm's, so by default the solves
+  // stop on iterations alone; under a 50 ms wall-time budget they would depend
+  // on the build and the machine's load (ASan beside other tests cut solves
+  // short enough to lose fixes). The budget test passes its budget.
+  o.rtk.max_solver_time_s = max_solver_time_s > 0.0 ? max_solver_time_s : 1e3;
   if (max_iterations > 0)
     o.rtk.max_iterations = max_iterations;
   if (antennas)

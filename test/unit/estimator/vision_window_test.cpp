@@ -307,6 +307,10 @@ void errors_over(const SimRun& r, const Drive& drive, double from, double to, Er
 TEST(VisualWindow, GivenAFortySecondGnssOutageWhileDrivingThenSrrStaysFarCloserToTheTruthThanLc) {
   Scenario sc;
   sc.alloc_check_from_s = 40.0;  // frames between keyframes, from 40 s on
+  // Iterations alone stop the solves, so the figures are the same in every
+  // build and under any load (with LC's 50 ms budget SRR's yaw at the end of
+  // the outage ranged from 0.017 deg in Release to 0.39 deg under ASan).
+  sc.max_solver_time_s = 1e3;
   Scenario lc_only = sc;
   lc_only.camera = false;
   const SimRun srr = simulate(sc);
