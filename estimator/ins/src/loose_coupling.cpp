@@ -1428,6 +1428,23 @@ void LcEstimator::set_augment(StateAugment* augment) noexcept {
 Result<graph::StateId> LcEstimator::add_state_at(BoardTime t) {
   return impl_->add_state_at(t);
 }
+
+Result<AugmentState> LcEstimator::state_for(BoardTime t) {
+  auto state = impl_->add_state_at(t);
+  if (!state)
+    return state.error();
+  const std::span<const graph::BlockId> blocks = impl_->graph->state_blocks(*state);
+  return AugmentState{*state, blocks[0], blocks[1], t};
+}
+
+bool LcEstimator::has_attitude() const noexcept {
+  const LcStatus s = status();
+  return s != LcStatus::kAligning && s != LcStatus::kHeadingPending;
+}
+
+bool LcEstimator::navigating() const noexcept {
+  return status() == LcStatus::kNavigating;
+}
 void LcEstimator::solve() {
   if (impl_->stage != Impl::Stage::kGraph)
     return;

@@ -27,9 +27,9 @@ int VisualWindow::required_residuals(const VisualWindowConfig& c) noexcept {
   return c.max_landmarks * (c.max_keyframes - 1) + 3;
 }
 
-VisualWindow::VisualWindow(const VisualWindowConfig& c, ins::LcEstimator& estimator)
+VisualWindow::VisualWindow(const VisualWindowConfig& c, ins::AugmentHost& host)
     : config_(c),
-      estimator_(estimator),
+      host_(host),
       factors_(c.max_landmarks * (c.max_keyframes - 1)),
       priors_(3),
       huber_(c.huber_sigmas) {
@@ -48,11 +48,11 @@ VisualWindow::VisualWindow(const VisualWindowConfig& c, ins::LcEstimator& estima
 
 VisualWindow::~VisualWindow() {
   if (graph_ != nullptr)
-    estimator_.set_augment(nullptr);
+    host_.set_augment(nullptr);
 }
 
 Result<std::unique_ptr<VisualWindow>> VisualWindow::create(const VisualWindowConfig& c,
-                                                           ins::LcEstimator& estimator) {
+                                                           ins::AugmentHost& host) {
   if (!(c.focal_px > 0.0) || !(c.keyframe_interval_s > 0.0) || !(c.outlier_px > 0.0) ||
       !(c.huber_sigmas > 0.0) || !(c.td_sigma_s > 0.0) || !std::isfinite(c.td_initial_s) ||
       !c.p_b_c.allFinite() || !c.r_b_c.allFinite())
@@ -64,19 +64,18 @@ Result<std::unique_ptr<VisualWindow>> VisualWindow::create(const VisualWindowCon
                       "visual window: max_keyframes {} (at least 3), max_landmarks {}, "
                       "max_features_per_frame {} (at least 1)",
                       c.max_keyframes, c.max_landmarks, c.max_features_per_frame);
-  const ins::LcConfig& lc = estimator.config();
-  if (lc.window_size > c.max_keyframes)
+  const ins::AugmentRoom room = host.augment_room();
+  if (room.states > c.max_keyframes)
     return make_error(Errc::kInvalidArgument,
                       "visual window: max_keyframes {} below the estimator's window {}",
-                      c.max_keyframes, lc.window_size);
-  if (lc.augment_blocks < required_blocks(c) || lc.augment_residuals < required_residuals(c))
+                      c.max_keyframes, room.states);
+  if (room.blocks < required_blocks(c) || room.residuals < required_residuals(c))
     return make_error(Errc::kInvalidArgument,
                       "visual window: the estimator has room for {} blocks and {} residuals, "
                       "{} and {} needed",
-                      lc.augment_blocks, lc.augment_residuals, required_blocks(c),
-                      required_residuals(c));
-  std::unique_ptr<VisualWindow> w(new VisualWindow(c, estimator));
-  estimator.set_augment(w.get());
+                      room.blocks, room.residuals, required_blocks(c), required_residuals(c));
+  std::unique_ptr<VisualWindow> w(new VisualWindow(c, host));
+  host.set_augment(w.get());
   Status s = w->init_blocks();
   if (!s.ok())
     return s.error();
@@ -91,7 +90,9 @@ void VisualWindow::attach(graph::Graph& graph) noexcept {
 // a block without reprojection factors in the graph).
 Status VisualWindow::init_blocks() {
   const Eigen::Quaterniond q(config_.r_b_c);
-  const double p[3] = {config_.p_b_c.x(), config_.p_b_c.y(), config_.p_b_c.z()};
+  // The camera relative to the host's position point (its p blocks).
+  const Eigen::Vector3d p_c = config_.p_b_c - host_.position_point_body();
+  const double p[3] = {p_c.x(), p_c.y(), p_c.z()};
   const double qv[4] = {q.w(), q.x(), q.y(), q.z()};
   const double td[1] = {config_.td_initial_s};
   auto bp = graph_->add_block({}, graph::BlockKind::kVector, std::span<const double>(p, 3));
@@ -196,10 +197,9 @@ Status VisualWindow::add_keyframe(BoardTime t, std::span<const FrameFeature> fea
   int slot = -1;
   for (int i = 0; i < config_.max_keyframes && slot < 0; ++i)
     slot = keyframes_[static_cast<std::size_t>(i)].used ? -1 : i;
-  const double td0 = td_s();
-  const BoardTime state_t = t - Duration::from_ns(std::llround(td0 * 1e9));
-  if (estimator_.status() == ins::LcStatus::kAligning ||
-      estimator_.status() == ins::LcStatus::kHeadingPending) {
+  const double td_now = td_s();
+  const BoardTime state_t = t - Duration::from_ns(std::llround(td_now * 1e9));
+  if (!host_.has_attitude()) {
     ++counters_.frames_before_states;
     return Status::success();
   }
@@ -209,23 +209,25 @@ Status VisualWindow::add_keyframe(BoardTime t, std::span<const FrameFeature> fea
                       config_.max_keyframes);
   }
   // May marginalise the oldest state first (before_marginalize).
-  auto state = estimator_.add_state_at(state_t);
+  auto state = host_.state_for(state_t);
   if (!state) {
     ++counters_.keyframes_refused;
     GICI_LOG_WARN("visual window: keyframe at {:.3f} s: {}", t.since_epoch().to_seconds(),
                   state.error().message());
     return Status::success();
   }
-  const std::span<const graph::BlockId> blocks = graph_->state_blocks(*state);
+  // td0: the offset from the frame's stamp back to its state's time (the
+  // current td where the host places the state where asked; a host with
+  // states at GNSS epochs adds the frame-to-epoch gap).
   Keyframe& kf = keyframes_[static_cast<std::size_t>(slot)];
-  kf = Keyframe{true, *state, blocks[0], blocks[1], t, td0};
+  kf = Keyframe{true, state->state, state->p, state->q, t, (t - state->t).to_seconds()};
   ++num_keyframes_;
   ++counters_.keyframes;
   have_keyframe_ = true;
   last_keyframe_t_ = t;
 
   // td is held until the estimator navigates and the window has settled.
-  if (config_.estimate_td && !td_free_ && estimator_.status() == ins::LcStatus::kNavigating &&
+  if (config_.estimate_td && !td_free_ && host_.navigating() &&
       counters_.keyframes >= static_cast<std::uint64_t>(config_.td_after_keyframes))
     td_free_ = graph_->set_constant(td_, false).ok();
   for (int i = 0; i < count; ++i) {
@@ -476,7 +478,7 @@ Status VisualWindow::before_marginalize(graph::StateId oldest) noexcept {
 }
 
 void VisualWindow::solve() {
-  estimator_.solve();
+  host_.solve();
   ++counters_.solves;
 }
 

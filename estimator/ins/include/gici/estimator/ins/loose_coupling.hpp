@@ -293,7 +293,7 @@ struct LcCounters {
   std::uint64_t augment_errors = 0;  // before_marginalize() failures (logged)
 };
 
-class LcEstimator {
+class LcEstimator final : public AugmentHost {
  public:
   static Result<std::unique_ptr<LcEstimator>> create(const LcConfig& config);
   ~LcEstimator();
@@ -324,14 +324,26 @@ class LcEstimator {
 
   // The augment (may be null: none) is attached to the graph at once; it
   // must outlive the estimator or be replaced first.
-  void set_augment(StateAugment* augment) noexcept;
+  void set_augment(StateAugment* augment) noexcept override;
   // An IMU-only state at t, the newest state < t <= the newest IMU sample
   // (after the heading is set), for the augment's measurements at t. The
   // oldest state is marginalised first when the window is full.
   Result<graph::StateId> add_state_at(BoardTime t);
   // Solves the window (after the augment added residuals) and integrates
   // the interval since the newest state again at its new bias.
-  void solve();
+  void solve() override;
+  // AugmentHost: state_for(t) is add_state_at(t) (the state is at t); the
+  // state's p block is the body origin (IMU); has_attitude() once the
+  // heading is set; navigating() in LcStatus::kNavigating.
+  Result<AugmentState> state_for(BoardTime t) override;
+  [[nodiscard]] bool has_attitude() const noexcept override;
+  [[nodiscard]] bool navigating() const noexcept override;
+  [[nodiscard]] AugmentRoom augment_room() const noexcept override {
+    return {config_.window_size, config_.augment_blocks, config_.augment_residuals};
+  }
+  [[nodiscard]] Eigen::Vector3d position_point_body() const noexcept override {
+    return Eigen::Vector3d::Zero();
+  }
 
   [[nodiscard]] const LcCounters& counters() const noexcept;
   [[nodiscard]] const graph::Graph& graph() const noexcept;

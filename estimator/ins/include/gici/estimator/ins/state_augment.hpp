@@ -1,13 +1,15 @@
 // A hook through which another part of the estimator (the visual window,
-// estimator/vision) adds its own blocks and residuals to the loosely coupled
-// estimator's graph, without the INS knowing what they are.
+// estimator/vision) adds its own blocks and residuals to an INS estimator's
+// graph (the loosely coupled estimator, or RTK tight coupling), without the
+// INS knowing what they are.
 //
-// The LC estimator calls attach() once, when the augment is set, with its
-// graph; the augment then adds its blocks (landmarks, extrinsics, time
-// offset) and residuals on the estimator's state blocks (position and
-// attitude of a state: graph state_blocks(s)[0] and [1]). It asks for states
-// of its own with LcEstimator::add_state_at() (an IMU-only state at a given
-// time, e.g. a camera keyframe).
+// The host (AugmentHost below) calls attach() once, when the augment is set,
+// with its graph; the augment then adds its blocks (landmarks, extrinsics,
+// time offset) and residuals on the host's state blocks (position and
+// attitude, AugmentState). It asks for a state near a time with
+// AugmentHost::state_for(): LC adds an IMU-only state at that time; a host
+// whose states sit at GNSS epochs gives the newest epoch's state, whose time
+// may differ from the one asked for (the augment carries the difference).
 //
 // Before the oldest state is marginalised, before_marginalize() is called:
 // the augment either takes its residuals on that state out (re-anchoring its
@@ -18,7 +20,10 @@
 // marginalisation goes on.
 #pragma once
 
+#include <Eigen/Core>
+
 #include "gici/core/result.hpp"
+#include "gici/core/time.hpp"
 #include "gici/estimator/graph/graph.hpp"
 
 namespace gici::ins {
@@ -30,6 +35,47 @@ class StateAugment {
 
  protected:
   ~StateAugment() = default;
+};
+
+// A host state for the augment's measurements near a time.
+struct AugmentState {
+  graph::StateId state;
+  graph::BlockId p;  // position (ECEF, m) of the host's reference point (position_point_body)
+  graph::BlockId q;  // attitude, body -> ECEF (unit quaternion, w x y z)
+  BoardTime t;       // the state's time
+};
+
+// The room a host keeps for an augment: its window of states and the graph
+// blocks and residuals set aside for the augment.
+struct AugmentRoom {
+  int states = 0;
+  int blocks = 0;
+  int residuals = 0;
+};
+
+class AugmentHost {
+ public:
+  [[nodiscard]] virtual AugmentRoom augment_room() const noexcept = 0;
+  // The augment (may be null: none) is attached to the host's graph at
+  // once; it must outlive the host or be replaced first.
+  virtual void set_augment(StateAugment* augment) noexcept = 0;
+  // States with an attitude can be given (the heading is set).
+  [[nodiscard]] virtual bool has_attitude() const noexcept = 0;
+  // The host navigates on its measurements (aligned, coupled, not coasting
+  // from the start): when an augment may start estimating what it holds.
+  [[nodiscard]] virtual bool navigating() const noexcept = 0;
+  // A state for measurements at t (the oldest state may be marginalised
+  // first: before_marginalize()).
+  virtual Result<AugmentState> state_for(BoardTime t) = 0;
+  // The point of the body whose position the state's p block holds (LC:
+  // the body origin, zero; RTK: the GNSS antenna, the lever arm).
+  [[nodiscard]] virtual Eigen::Vector3d position_point_body() const noexcept = 0;
+  // After the augment added residuals: solve now, or with the host's next
+  // measurement (a host whose solves follow its GNSS epochs may defer).
+  virtual void solve() = 0;
+
+ protected:
+  ~AugmentHost() = default;
 };
 
 }  // namespace gici::ins

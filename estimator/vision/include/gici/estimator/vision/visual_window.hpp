@@ -1,8 +1,8 @@
-// Visual-inertial window: camera keyframes as states of the loosely coupled
-// estimator's graph (ins::LcEstimator through ins::StateAugment), landmarks
-// as inverse depths anchored in a keyframe (visual_factors.hpp) and one
-// reprojection factor per observation. With LC's GNSS solutions and IMU this
-// is SRR: GNSS solution + raw IMU + raw camera.
+// Visual-inertial window: camera keyframes as states of an INS estimator's
+// graph (an ins::AugmentHost, through ins::StateAugment), landmarks as
+// inverse depths anchored in a keyframe (visual_factors.hpp) and one
+// reprojection factor per observation. On the loosely coupled estimator
+// (GNSS solutions + IMU) this is SRR: GNSS solution + raw IMU + raw camera.
 //
 // Input: frames as feature lists, {t (camera stamp), features: id,
 // normalised undistorted (x, y), pixel sigma} (VisualFrontend's
@@ -11,9 +11,15 @@
 // previous frame that had its id.
 //
 // Keyframes: a frame keyframe_interval_s or more after the previous
-// keyframe. It gets a state at t - td0 (td0: the time offset estimated at
-// that moment; LcEstimator::add_state_at). Before the estimator has states
-// (alignment, heading) frames are counted and only feed the velocities.
+// keyframe. The host gives it a state for t - td (td: the time offset
+// estimated at that moment; AugmentHost::state_for). LC places the state
+// there; a host with states at GNSS epochs gives its newest epoch's state.
+// The keyframe keeps td0 = t - (its state's time): each observation's
+// bearing is moved by its image velocity x (td - td0) to the state's time.
+// The extrinsic position block holds the camera relative to the host's
+// position point (AugmentHost::position_point_body: LC's body origin, an
+// antenna). Before the host has attitude (alignment, heading) frames are
+// counted and only feed the velocities.
 //
 // Landmarks: a feature id seen in a keyframe gets a landmark slot, anchored
 // in the first keyframe of the window that saw it (its observation fixes the
@@ -128,7 +134,7 @@ class VisualWindow final : public ins::StateAugment {
   // created with room for it (LcConfig::augment_blocks and
   // augment_residuals: required_blocks() and required_residuals()).
   static Result<std::unique_ptr<VisualWindow>> create(const VisualWindowConfig& config,
-                                                      ins::LcEstimator& estimator);
+                                                      ins::AugmentHost& host);
   ~VisualWindow();
   VisualWindow(const VisualWindow&) = delete;
   VisualWindow& operator=(const VisualWindow&) = delete;
@@ -175,7 +181,7 @@ class VisualWindow final : public ins::StateAugment {
     Eigen::Vector2d xy = Eigen::Vector2d::Zero();
   };
 
-  VisualWindow(const VisualWindowConfig& config, ins::LcEstimator& estimator);
+  VisualWindow(const VisualWindowConfig& config, ins::AugmentHost& host);
   Status init_blocks();
   Status add_keyframe(BoardTime t, std::span<const FrameFeature> features, int count);
   Landmark* find_or_create(std::uint64_t id);
@@ -190,7 +196,7 @@ class VisualWindow final : public ins::StateAugment {
   void solve();
 
   VisualWindowConfig config_;
-  ins::LcEstimator& estimator_;
+  ins::AugmentHost& host_;
   graph::Graph* graph_ = nullptr;
   VisualWindowCounters counters_;
   graph::BlockId p_bc_, q_bc_, td_;
