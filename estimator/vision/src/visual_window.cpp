@@ -40,7 +40,8 @@ VisualWindow::VisualWindow(const VisualWindowConfig& c, ins::AugmentHost& host)
   for (std::size_t i = 0; i < landmarks_.size(); ++i)
     landmarks_[i].obs = &observations_[i * static_cast<std::size_t>(c.max_keyframes)];
   previous_.resize(static_cast<std::size_t>(c.max_features_per_frame));
-  current_.resize(static_cast<std::size_t>(c.max_features_per_frame));
+  pending_.resize(static_cast<std::size_t>(c.max_features_per_frame));
+  pending_features_.resize(static_cast<std::size_t>(c.max_features_per_frame));
   tracks_.resize(static_cast<std::size_t>(c.max_features_per_frame));
   tri_cameras_.resize(static_cast<std::size_t>(c.max_keyframes));
   tri_xy_.resize(static_cast<std::size_t>(c.max_keyframes));
@@ -128,7 +129,7 @@ Status VisualWindow::init_blocks() {
   GICI_RETURN_IF_ERROR(prior(td_, graph::BlockKind::kVector, 1, td, config_.td_sigma_s));
   GICI_RETURN_IF_ERROR(graph_->set_constant(p_bc_, !config_.estimate_extrinsics));
   GICI_RETURN_IF_ERROR(graph_->set_constant(q_bc_, !config_.estimate_extrinsics));
-  GICI_RETURN_IF_ERROR(graph_->set_constant(td_, true));  // freed in add_keyframe
+  GICI_RETURN_IF_ERROR(graph_->set_constant(td_, true));  // freed in complete_keyframe
   return Status::success();
 }
 
@@ -143,16 +144,42 @@ int VisualWindow::num_landmarks() const noexcept {
   return n;
 }
 
-Eigen::Vector2d VisualWindow::velocity_of(std::uint64_t id, const Eigen::Vector2d& xy,
-                                          double dt) const noexcept {
-  if (!(dt > 0.0))
-    return Eigen::Vector2d::Zero();
+const VisualWindow::Track* VisualWindow::previous_of(std::uint64_t id) const noexcept {
   for (int i = 0; i < num_previous_; ++i) {
     const Track& p = previous_[static_cast<std::size_t>(i)];
     if (p.id == id)
-      return (xy - p.xy) / dt;
+      return &p;
   }
-  return Eigen::Vector2d::Zero();
+  return nullptr;
+}
+
+// The pending keyframe's image velocities, now that the next frame is here:
+// the central difference of its neighbours (z_k+1 - z_k-1) / (t_k+1 - t_k-1),
+// free of z_k's own noise; a feature seen on one side only takes that
+// side's difference (counted).
+void VisualWindow::complete_velocities(BoardTime t, std::span<const FrameFeature> features,
+                                       int count) noexcept {
+  for (int i = 0; i < num_pending_; ++i) {
+    Pending& p = pending_[static_cast<std::size_t>(i)];
+    const FrameFeature* next = nullptr;
+    for (int j = 0; j < count && next == nullptr; ++j)
+      next = features[static_cast<std::size_t>(j)].id == p.feature.id
+                 ? &features[static_cast<std::size_t>(j)]
+                 : nullptr;
+    const double dt_next = (t - pending_t_).to_seconds();
+    Eigen::Vector2d v = Eigen::Vector2d::Zero();
+    if (next != nullptr && p.has_previous) {
+      v = (next->xy - p.previous_xy) / (dt_next + p.previous_dt_s);
+    } else if (next != nullptr) {
+      v = (next->xy - p.feature.xy) / dt_next;
+      ++counters_.velocities_one_sided;
+    } else if (p.has_previous) {
+      v = (p.feature.xy - p.previous_xy) / p.previous_dt_s;
+      ++counters_.velocities_one_sided;
+    }
+    tracks_[static_cast<std::size_t>(i)] = FeatureTrack{p.feature.xy, v};
+    pending_features_[static_cast<std::size_t>(i)] = p.feature;
+  }
 }
 
 Status VisualWindow::add_frame(BoardTime t, std::span<const FrameFeature> features) {
@@ -177,28 +204,48 @@ Status VisualWindow::add_frame(BoardTime t, std::span<const FrameFeature> featur
         static_cast<std::uint64_t>(count - config_.max_features_per_frame);
     count = config_.max_features_per_frame;
   }
-  const double dt = have_frame_ ? (t - last_t_).to_seconds() : 0.0;
-  for (int i = 0; i < count; ++i) {
-    const FrameFeature& f = features[static_cast<std::size_t>(i)];
-    tracks_[static_cast<std::size_t>(i)] = FeatureTrack{f.xy, velocity_of(f.id, f.xy, dt)};
-    current_[static_cast<std::size_t>(i)] = Track{f.id, f.xy};
+  if (num_pending_ >= 0) {  // the previous frame was a keyframe: complete it
+    complete_velocities(t, features, count);
+    const int n = num_pending_;
+    num_pending_ = -1;
+    complete_keyframe(
+        pending_slot_,
+        std::span<const FrameFeature>(pending_features_.data(), static_cast<std::size_t>(n)), n);
   }
   Status s = Status::success();
+  const double dt = have_frame_ ? (t - last_t_).to_seconds() : 0.0;
   if (!have_keyframe_ || (t - last_keyframe_t_).to_seconds() >= config_.keyframe_interval_s - 1e-6)
-    s = add_keyframe(t, features, count);
-  previous_.swap(current_);
+    s = begin_keyframe(t);
+  if (pending_slot_ >= 0) {
+    for (int i = 0; i < count; ++i) {
+      const FrameFeature& f = features[static_cast<std::size_t>(i)];
+      const Track* prev = dt > 0.0 ? previous_of(f.id) : nullptr;
+      pending_[static_cast<std::size_t>(i)] =
+          Pending{f, prev != nullptr, prev != nullptr ? prev->xy : Eigen::Vector2d::Zero(), dt};
+    }
+    num_pending_ = count;
+    pending_t_ = t;
+  }
+  for (int i = 0; i < count; ++i) {
+    const FrameFeature& f = features[static_cast<std::size_t>(i)];
+    previous_[static_cast<std::size_t>(i)] = Track{f.id, f.xy};
+  }
   num_previous_ = count;
   have_frame_ = true;
   last_t_ = t;
   return s;
 }
 
-Status VisualWindow::add_keyframe(BoardTime t, std::span<const FrameFeature> features, int count) {
+// A keyframe's state is taken with its frame (states are appended in time);
+// its observations wait for the next frame (complete_velocities).
+Status VisualWindow::begin_keyframe(BoardTime t) {
+  pending_slot_ = -1;
   int slot = -1;
   for (int i = 0; i < config_.max_keyframes && slot < 0; ++i)
     slot = keyframes_[static_cast<std::size_t>(i)].used ? -1 : i;
-  const double td_now = td_s();
-  const BoardTime state_t = t - Duration::from_ns(std::llround(td_now * 1e9));
+  // At stamp - td_initial whatever td's estimate: the estimate does not
+  // feed back into where states are placed.
+  const BoardTime state_t = t - Duration::from_ns(std::llround(config_.td_initial_s * 1e9));
   if (!host_.has_attitude()) {
     ++counters_.frames_before_states;
     return Status::success();
@@ -216,15 +263,26 @@ Status VisualWindow::add_keyframe(BoardTime t, std::span<const FrameFeature> fea
                   state.error().message());
     return Status::success();
   }
-  // td0: the offset from the frame's stamp back to its state's time (the
-  // current td where the host places the state where asked; a host with
+  // td0: the offset from the frame's stamp back to its state's time
+  // (td_initial where the host places the state where asked; a host with
   // states at GNSS epochs adds the frame-to-epoch gap).
   Keyframe& kf = keyframes_[static_cast<std::size_t>(slot)];
   kf = Keyframe{true, state->state, state->p, state->q, t, (t - state->t).to_seconds()};
   ++num_keyframes_;
-  ++counters_.keyframes;
+  ++counters_.keyframe_states;
   have_keyframe_ = true;
   last_keyframe_t_ = t;
+  pending_slot_ = slot;
+  return Status::success();
+}
+
+void VisualWindow::complete_keyframe(int slot, std::span<const FrameFeature> features, int count) {
+  pending_slot_ = -1;
+  const Keyframe& kf = keyframes_[static_cast<std::size_t>(slot)];
+  if (!kf.used)  // marginalised before its observations came
+    return;
+  ++counters_.keyframes;
+  const BoardTime t = kf.t;
 
   // td is held until the estimator navigates and the window has settled.
   if (config_.estimate_td && !td_free_ && host_.navigating() &&
@@ -250,7 +308,6 @@ Status VisualWindow::add_keyframe(BoardTime t, std::span<const FrameFeature> fea
   solve();
   if (screen_outliers() > 0)
     solve();
-  return Status::success();
 }
 
 VisualWindow::Landmark* VisualWindow::find_or_create(std::uint64_t id) {

@@ -55,11 +55,16 @@ Eigen::Matrix3d camera_to_body() {
 }
 
 // CarTrajectory's ellipse, with a raised-cosine stop at stop_s (over 4 s)
-// and then a turn on the spot of spin_rad over 10 s from spin_s.
+// and then a turn on the spot of spin_rad over 10 s from spin_s. A weaving
+// drive (weave) changes speed and yaw rate all the time once under way: the
+// speed along the ellipse swings between 1 and 0.5 times its cruise (period
+// 7 s) and, from 28 s, the heading swings +-0.1 rad about the direction of
+// travel (period 2 s: yaw rate up to 0.31 rad/s on top of the ellipse's,
+// yaw acceleration up to 1 rad/s^2).
 class Drive {
  public:
-  Drive(double stop_s = 1e9, double spin_s = 1e9, double spin_rad = 0.0)
-      : stop_s_(stop_s), spin_s_(spin_s), spin_rad_(spin_rad) {
+  Drive(double stop_s = 1e9, double spin_s = 1e9, double spin_rad = 0.0, bool weave = false)
+      : stop_s_(stop_s), spin_s_(spin_s), spin_rad_(spin_rad), weave_(weave) {
     origin_ = Geodetic{35.3 * kDegToRad, 139.5 * kDegToRad, 60.0};
     p0_ = geodetic_to_ecef(origin_);
     c_en_ = rotation_ecef_to_enu(origin_).transpose();
@@ -74,6 +79,11 @@ class Drive {
     if (tau < ramp)
       return {0.5 * tau - 0.5 / k * std::sin(k * tau), 0.5 * (1.0 - std::cos(k * tau)),
               0.5 * k * std::sin(k * tau)};
+    if (t < stop_s_ && weave_) {  // du/dt = 1 - 0.25 (1 - cos(w x))
+      const double w = 2 * kPi / 7.0, x = tau - ramp;
+      return {0.5 * ramp + x - 0.25 * (x - std::sin(w * x) / w),
+              1.0 - 0.25 * (1.0 - std::cos(w * x)), -0.25 * w * std::sin(w * x)};
+    }
     if (t < stop_s_)
       return {0.5 * ramp + (tau - ramp), 1.0, 0.0};
     const double u0 = 0.5 * ramp + (stop_s_ - park - ramp);
@@ -90,7 +100,8 @@ class Drive {
   Eigen::Matrix3d rotation(double t) const {
     const double u = parameter(t)(0);
     const Eigen::Vector3d d = ins::testing::CarTrajectory::path(u, 1);
-    const double yaw = std::atan2(d.y(), d.x()) + spin(t);
+    const double weave = weave_ ? 0.1 * std::sin(kPi * std::max(t - 28.0, 0.0)) : 0.0;
+    const double yaw = std::atan2(d.y(), d.x()) + spin(t) + weave;
     const double pitch = -std::atan2(d.z(), std::hypot(d.x(), d.y()));
     const double roll = 0.02 * std::sin(0.4 * u);
     return c_en_ * (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
@@ -111,6 +122,7 @@ class Drive {
 
  private:
   double stop_s_, spin_s_, spin_rad_;
+  bool weave_;
   Geodetic origin_;
   Eigen::Vector3d p0_;
   Eigen::Matrix3d c_en_;
@@ -137,6 +149,8 @@ struct Scenario {
   double outage_from = 55.0, outage_to = 95.0;  // 40 s without GNSS
   bool camera = true;
   double stop_s = 1e9, spin_s = 1e9, spin_rad = 0.0;
+  bool weave = false;
+  double pixel_sigma_px = 0.5;
   int window_size = 15;
   // The solver's time budget; 0: LC's default. A budget makes the figures
   // depend on the machine's load and the build (sanitizers are slower).
@@ -158,6 +172,7 @@ struct SimRun {
   VisualWindowCounters visual;
   ins::LcCounters lc;
   double td_s = 0.0;
+  std::vector<std::pair<double, double>> td_trace;  // (t, td) once a second
   double wall_s = 0.0;
   std::uint64_t quiet_frames = 0;  // non-keyframe frames checked for allocations
   std::uint64_t quiet_allocations = 0;
@@ -166,7 +181,7 @@ struct SimRun {
 
 SimRun simulate(const Scenario& sc) {
   const auto start = std::chrono::steady_clock::now();
-  const Drive drive(sc.stop_s, sc.spin_s, sc.spin_rad);
+  const Drive drive(sc.stop_s, sc.spin_s, sc.spin_rad, sc.weave);
   const std::vector<Eigen::Vector3d> points = landmark_field(drive);
   ins::LcConfig lc_config;
   lc_config.lever_arm_body_m = kLever;
@@ -255,25 +270,30 @@ SimRun simulate(const Scenario& sc) {
       const Eigen::Vector3d pc = r_wc.transpose() * (points[id] - p_wc);
       if (pc.z() < 1.0 || pc.z() > 40.0)
         continue;
-      const Eigen::Vector2d xy(pc.x() / pc.z() + 0.5 / kFocalPx * n01(pixel_rng),
-                               pc.y() / pc.z() + 0.5 / kFocalPx * n01(pixel_rng));
+      const double noise = sc.pixel_sigma_px / kFocalPx;
+      const Eigen::Vector2d xy(pc.x() / pc.z() + noise * n01(pixel_rng),
+                               pc.y() / pc.z() + noise * n01(pixel_rng));
       if (std::abs(xy.x()) > 376.0 / kFocalPx || std::abs(xy.y()) > 240.0 / kFocalPx)
         continue;
-      frame[static_cast<std::size_t>(n++)] = FrameFeature{id, xy, 0.5};
+      frame[static_cast<std::size_t>(n++)] = FrameFeature{id, xy, std::max(sc.pixel_sigma_px, 0.1)};
     }
     if (!window)
       continue;
     const std::uint64_t keyframes = window->counters().keyframes;
+    const std::uint64_t states = window->counters().keyframe_states;
     const bool check = sc.alloc_check_from_s >= 0.0 && t >= sc.alloc_check_from_s;
     mark.reset();
     const Status st = window->add_frame(
         at_s(stamp), std::span<const FrameFeature>(frame.data(), static_cast<std::size_t>(n)));
     const std::uint64_t allocations = mark.thread_allocations();
     EXPECT_TRUE(st.ok()) << st.error().message();
-    if (check && window->counters().keyframes == keyframes) {
+    if (check && window->counters().keyframes == keyframes &&
+        window->counters().keyframe_states == states) {
       ++result.quiet_frames;
       result.quiet_allocations += allocations;
     }
+    if (next_frame % 20 == 0)
+      result.td_trace.emplace_back(stamp, window->td_s());
   }
   result.lc = lc.counters();
   if (window) {
@@ -404,6 +424,49 @@ TEST(
   // nothing, and the window costs 1.8 m (a known limit).
   EXPECT_LT(worst.position_m, 1.4 * lc_worst.position_m);
   EXPECT_LT(worst.yaw_deg, lc_worst.yaw_deg + 0.1);
+}
+
+}  // namespace
+}  // namespace gici::vision
+
+namespace gici::vision {
+namespace {
+
+// The weaving drive (speed and yaw rate changing all the time) for 46 s
+// without a GNSS outage, 0.5 px noise, td free from a wrong start (0 ms
+// against the true 8 ms) once the estimator navigates (28 s) and 20
+// keyframes have passed. The window holds 30 states (twice the outage
+// test's): with 15 the estimate swings by 1-2 ms from keyframe to keyframe.
+TEST(
+    VisualWindow,
+    GivenAnEightMillisecondCameraDelayOnAWeavingDriveWhenTdStartsAtZeroThenTdIsRecoveredWithinOneMillisecond) {
+  Scenario sc;
+  sc.duration_s = 46.0;
+  sc.window_size = 30;
+  sc.outage_from = sc.outage_to = 1e9;
+  sc.weave = true;
+  sc.estimate_td = true;
+  sc.td_initial_s = 0.0;
+  sc.max_solver_time_s = 1e3;  // iterations alone: the same figures in every build
+  const SimRun r = simulate(sc);
+  std::printf("td (ms) by stamp:");
+  double settled_s = -1.0;  // from here on within 1 ms of the truth
+  for (const auto& [t, td] : r.td_trace) {
+    std::printf(" %.0f:%.2f", t, td * 1e3);
+    if (std::abs(td - kTrueTdS) >= 1e-3)
+      settled_s = -1.0;
+    else if (settled_s < 0.0)
+      settled_s = t;
+  }
+  std::printf(
+      "\ntd at the end %.3f ms, within 1 ms from %.0f s; one-sided velocities %llu; wall "
+      "%.1f s\n",
+      r.td_s * 1e3, settled_s, static_cast<unsigned long long>(r.visual.velocities_one_sided),
+      r.wall_s);
+  EXPECT_TRUE(r.all_finite);
+  EXPECT_EQ(r.visual.keyframes_refused, 0u);
+  EXPECT_EQ(r.lc.augment_errors, 0u);
+  EXPECT_LT(std::abs(r.td_s - kTrueTdS), 1e-3);
 }
 
 }  // namespace

@@ -6,16 +6,29 @@
 //
 // Input: frames as feature lists, {t (camera stamp), features: id,
 // normalised undistorted (x, y), pixel sigma} (VisualFrontend's
-// FrameFeatures give id and normalised coordinates). Each feature's image
-// velocity (for the time offset) is the backward difference with the
-// previous frame that had its id.
+// FrameFeatures give id and normalised coordinates).
+//
+// Image velocity (for the time offset): the central difference over the
+// keyframe's neighbouring frames, (z_k+1 - z_k-1) / (t_k+1 - t_k-1). It
+// carries none of z_k's own noise: a backward difference (z_k - z_k-1) does,
+// and the factor's residual z_k + v (td - td0) - proj then correlates v's
+// error with z_k's, which biases td by about -sigma^2 / dt over the squared
+// flow (-30 ms at 0.5 px on the drive of vision_window_test.cpp). Its error
+// is second order in the frame interval (the flow's acceleration). The
+// price: a keyframe's observations wait for the next frame (one frame
+// interval; the keyframe's state is taken with its own frame, so states
+// stay in time order); a feature seen on one side only takes that side's
+// difference (counted, velocities_one_sided). An IMU-predicted flow would
+// need each feature's depth, which a new landmark does not have.
 //
 // Keyframes: a frame keyframe_interval_s or more after the previous
-// keyframe. The host gives it a state for t - td (td: the time offset
-// estimated at that moment; AugmentHost::state_for). LC places the state
-// there; a host with states at GNSS epochs gives its newest epoch's state.
-// The keyframe keeps td0 = t - (its state's time): each observation's
-// bearing is moved by its image velocity x (td - td0) to the state's time.
+// keyframe. The host gives it a state for t - td_initial
+// (AugmentHost::state_for), whatever td's estimate: placing states at the
+// current estimate fed each window's error into the next window's states
+// and td drifted by tens of milliseconds. LC places the state there; a host
+// with states at GNSS epochs gives its newest epoch's state. The keyframe
+// keeps td0 = t - (its state's time): each observation's bearing is moved
+// by its image velocity x (td - td0) to the state's time.
 // The extrinsic position block holds the camera relative to the host's
 // position point (AugmentHost::position_point_body: LC's body origin, an
 // antenna). Before the host has attitude (alignment, heading) frames are
@@ -33,10 +46,17 @@
 // free with a prior) and td (one block, free with a prior of td_sigma_s by
 // estimate_td, else constant).
 //
-// Known limit: with estimate_td (td freed once the estimator navigates and
-// td_after_keyframes keyframes have passed) the simulated drive of
-// vision_window_test.cpp takes td from 0 to -25 ms instead of +8 ms; until
-// that is understood td is held at td_initial_s by default.
+// Time offset: with estimate_td, td is freed once the estimator navigates
+// and td_after_keyframes keyframes have passed. It is observable only when
+// the image flow changes within the window (a constant-rate motion shifts
+// every keyframe alike, which the window's attitude absorbs): on the
+// weaving drive of vision_window_test.cpp (yaw rate and speed changing all
+// the time, 0.5 px noise, a 30-state window) it goes from 0 to the true
+// 8 ms within a second and stays within 1.2 ms of it. Known limit: td's
+// information leaves with each marginalised keyframe (the landmarks are
+// re-anchored, not marginalised), so the estimate is the current window's
+// alone and swings from keyframe to keyframe; on a constant-rate drive it
+// is barely observable. td is held at td_initial_s by default.
 //
 // After each keyframe's solve: observations whose reprojection error exceeds
 // outlier_px are removed (counted); a landmark left with fewer than two
@@ -113,7 +133,8 @@ struct VisualWindowCounters {
   std::uint64_t frames_refused = 0;          // bad input (named in the error)
   std::uint64_t frames_before_states = 0;    // keyframes due before the estimator had states
   std::uint64_t features_over_capacity = 0;  // beyond max_features_per_frame: left out
-  std::uint64_t keyframes = 0;
+  std::uint64_t keyframe_states = 0;         // states taken (with the keyframe's frame)
+  std::uint64_t keyframes = 0;          // completed (observations added, solved) at the next frame
   std::uint64_t keyframes_refused = 0;  // the estimator refused the state (logged)
   std::uint64_t landmarks_created = 0;
   std::uint64_t landmarks_no_room = 0;  // store full: feature left out
@@ -125,6 +146,7 @@ struct VisualWindowCounters {
   std::uint64_t landmarks_reanchored = 0;  // at the marginalisation of their anchor
   std::uint64_t landmarks_retired = 0;     // left with one observation at a marginalisation
   std::uint64_t observations_dropped = 0;  // the anchors' observations at marginalisation
+  std::uint64_t velocities_one_sided = 0;  // keyframe features seen on one side only
   std::uint64_t solves = 0;
 };
 
@@ -180,10 +202,17 @@ class VisualWindow final : public ins::StateAugment {
     std::uint64_t id = 0;
     Eigen::Vector2d xy = Eigen::Vector2d::Zero();
   };
+  struct Pending {  // a feature of the keyframe waiting for the next frame
+    FrameFeature feature;
+    bool has_previous = false;
+    Eigen::Vector2d previous_xy = Eigen::Vector2d::Zero();
+    double previous_dt_s = 0.0;
+  };
 
   VisualWindow(const VisualWindowConfig& config, ins::AugmentHost& host);
   Status init_blocks();
-  Status add_keyframe(BoardTime t, std::span<const FrameFeature> features, int count);
+  Status begin_keyframe(BoardTime t);
+  void complete_keyframe(int slot, std::span<const FrameFeature> features, int count);
   Landmark* find_or_create(std::uint64_t id);
   void try_triangulate(Landmark& l);
   Status add_factor(Landmark& l, Observation& o);
@@ -191,8 +220,8 @@ class VisualWindow final : public ins::StateAugment {
   void remove_landmark(Landmark& l) noexcept;
   int screen_outliers() noexcept;
   CameraPose camera_of(int keyframe) const noexcept;
-  Eigen::Vector2d velocity_of(std::uint64_t id, const Eigen::Vector2d& xy,
-                              double dt) const noexcept;
+  const Track* previous_of(std::uint64_t id) const noexcept;
+  void complete_velocities(BoardTime t, std::span<const FrameFeature> features, int count) noexcept;
   void solve();
 
   VisualWindowConfig config_;
@@ -207,9 +236,14 @@ class VisualWindow final : public ins::StateAugment {
   int num_keyframes_ = 0;
   std::vector<Landmark> landmarks_;
   std::vector<Observation> observations_;  // max_landmarks x max_keyframes
-  std::vector<Track> previous_, current_;
-  std::vector<FeatureTrack> tracks_;  // this frame's, by feature index
+  std::vector<Track> previous_;
+  std::vector<Pending> pending_;
+  std::vector<FrameFeature> pending_features_;
+  std::vector<FeatureTrack> tracks_;  // the pending keyframe's, by feature index
   int num_previous_ = 0;
+  int num_pending_ = -1;   // -1: no keyframe pending
+  int pending_slot_ = -1;  // its keyframe slot
+  BoardTime pending_t_;
   bool have_frame_ = false;
   BoardTime last_t_, last_keyframe_t_;
   bool have_keyframe_ = false;
