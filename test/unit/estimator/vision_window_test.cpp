@@ -9,7 +9,8 @@
 // fixed field of 600 points on two walls either side of the ellipse,
 // projected at the exposure time with 0.5 px noise, the images stamped 8 ms
 // after the exposure (td = +8 ms: exposed at stamp - td), the offset given
-// to the window (held, not estimated).
+// to the window (held), except on the weaving drive, where it is estimated
+// from a wrong start.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -155,7 +156,8 @@ struct Scenario {
   // The solver's time budget; 0: LC's default. A budget makes the figures
   // depend on the machine's load and the build (sanitizers are slower).
   double max_solver_time_s = 0.0;
-  // The camera-IMU offset is given (its estimation is not yet reliable).
+  // The camera-IMU offset is given, or estimated from td_initial_s (only
+  // observable when the image flow changes: the weaving drive).
   bool estimate_td = false;
   double td_initial_s = kTrueTdS;
   double alloc_check_from_s = -1.0;  // count allocations of non-keyframe frames from here
@@ -450,23 +452,31 @@ TEST(
   sc.max_solver_time_s = 1e3;  // iterations alone: the same figures in every build
   const SimRun r = simulate(sc);
   std::printf("td (ms) by stamp:");
-  double settled_s = -1.0;  // from here on within 1 ms of the truth
+  double first_within_s = -1.0;  // first sample within 1 ms of the truth
+  double worst_after_s = 0.0;    // largest error from 2 s after that on
   for (const auto& [t, td] : r.td_trace) {
     std::printf(" %.0f:%.2f", t, td * 1e3);
-    if (std::abs(td - kTrueTdS) >= 1e-3)
-      settled_s = -1.0;
-    else if (settled_s < 0.0)
-      settled_s = t;
+    const double error = std::abs(td - kTrueTdS);
+    if (first_within_s < 0.0 && error < 1e-3)
+      first_within_s = t;
+    if (first_within_s >= 0.0 && t >= first_within_s + 2.0)
+      worst_after_s = std::max(worst_after_s, error);
   }
   std::printf(
-      "\ntd at the end %.3f ms, within 1 ms from %.0f s; one-sided velocities %llu; wall "
-      "%.1f s\n",
-      r.td_s * 1e3, settled_s, static_cast<unsigned long long>(r.visual.velocities_one_sided),
-      r.wall_s);
+      "\ntd at the end %.3f ms; within 1 ms first at %.0f s, worst %.2f ms off from 2 s later; "
+      "one-sided velocities %llu; wall %.1f s\n",
+      r.td_s * 1e3, first_within_s, worst_after_s * 1e3,
+      static_cast<unsigned long long>(r.visual.velocities_one_sided), r.wall_s);
   EXPECT_TRUE(r.all_finite);
   EXPECT_EQ(r.visual.keyframes_refused, 0u);
   EXPECT_EQ(r.lc.augment_errors, 0u);
+  // Measured: freed at 28 s, 7.03 ms at 29 s (8.13 at 30 s), 7.93 ms at the
+  // end; the once-a-second samples from 31 s on within 1.13 ms (6.87 ms at
+  // 44 s: the window's own estimate, which swings from keyframe to keyframe).
   EXPECT_LT(std::abs(r.td_s - kTrueTdS), 1e-3);
+  EXPECT_GE(first_within_s, 28.0);
+  EXPECT_LE(first_within_s, 31.0);
+  EXPECT_LT(worst_after_s, 1.5e-3);
 }
 
 }  // namespace

@@ -56,7 +56,10 @@
 // information leaves with each marginalised keyframe (the landmarks are
 // re-anchored, not marginalised), so the estimate is the current window's
 // alone and swings from keyframe to keyframe; on a constant-rate drive it
-// is barely observable. td is held at td_initial_s by default.
+// is barely observable (it swings by +-10 ms about its start) and td is
+// held at td_initial_s by default: free from 8 ms on the 40 s outage drive
+// it ends at 21 ms and SRR's yaw at the end of the outage is 0.15 deg
+// against 0.017 deg held.
 //
 // After each keyframe's solve: observations whose reprojection error exceeds
 // outlier_px are removed (counted); a landmark left with fewer than two
