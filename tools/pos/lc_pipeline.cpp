@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <map>
 
+#include "camera_input.hpp"
 #include "gici/core/constants.hpp"
 #include "gici/core/geodesy.hpp"
 #include "gici/core/gnss_obs.hpp"
@@ -250,6 +251,30 @@ Result<std::vector<std::pair<double, double>>> parse_outages(const std::string& 
 Result<LcSummary> run_lc(const LcOptions& options) {
   const auto start = Clock::now();
   LcSummary summary;
+  // --- Camera (SRR): checked and read first, before the long inputs -----------------------
+  std::optional<CameraInput> camera;
+  FeatureFrames frames;
+  if (!options.features.empty() || !options.camera.empty()) {
+    if (options.features.empty() || options.camera.empty())
+      return make_error(Errc::kInvalidArgument,
+                        "the camera needs both --features (the feature list) and --camera (its "
+                        "intrinsics, mount and td)");
+    if (options.coupling == Coupling::kRtkTight || options.coupling == Coupling::kPppTight)
+      return make_error(Errc::kInvalidArgument,
+                        "{}: the camera runs with --mode lc or spp-tc (the visual window needs "
+                        "the LC estimator as its host)",
+                        options.features);
+    auto cam = read_camera_yaml(options.camera);
+    if (!cam)
+      return cam.error();
+    camera = *cam;
+    auto read = read_feature_frames(options.features, camera->pixel_sigma_px);
+    if (!read)
+      return read.error();
+    frames = std::move(*read);
+    summary.camera = true;
+    summary.frames_read = frames.size();
+  }
 
   // --- Inputs ---------------------------------------------------------------------------
   // The IMU log: a gici IMU CSV (GPS-stamped; '#' or "gps_week" first) or a
@@ -462,14 +487,34 @@ Result<LcSummary> run_lc(const LcOptions& options) {
   // wall time, so the result does not depend on the machine's load.
   ins::LcConfig lc_config = options.lc;
   lc_config.max_solver_time_s = kPostProcessingSolveTimeS;
+  vision::VisualWindowConfig vc = options.visual;
+  if (camera) {
+    vc.focal_px = std::sqrt(camera->fx_px * camera->fy_px);
+    vc.p_b_c = camera->p_b_c_m;
+    vc.r_b_c = camera->r_b_c;
+    vc.td_initial_s = -camera->td_s;  // the window's td: exposed at stamp - td
+    vc.max_keyframes = std::max(vc.max_keyframes, lc_config.window_size + 2);
+    lc_config.augment_blocks = vision::VisualWindow::required_blocks(vc);
+    lc_config.augment_residuals = vision::VisualWindow::required_residuals(vc);
+  }
   auto created = ins::LcEstimator::create(lc_config);
   if (!created)
     return created.error();
   ins::LcEstimator& lc = **created;
+  std::unique_ptr<vision::VisualWindow> window;
+  if (camera) {
+    auto w = vision::VisualWindow::create(vc, lc);
+    if (!w)
+      return make_error(Errc::kInvalidArgument, "{}: {}", options.camera, w.error().message());
+    window = std::move(*w);
+  }
+  std::size_t next_frame = 0;
+  const Duration exposure_shift = Duration::from_seconds(camera ? camera->td_s : 0.0);
   const GpsTime first = gnss.front().time;
   auto since_first = [&](GpsTime t) { return (t - first).to_seconds(); };
   std::vector<NavSolution> out;
   out.reserve(gnss.size());
+  summary.attitude.reserve(gnss.size());
   std::vector<char> withheld(gnss.size(), 0);
   std::vector<std::optional<Eigen::Vector3d>> fused(gnss.size());
   std::size_t next = 0;
@@ -479,6 +524,16 @@ Result<LcSummary> run_lc(const LcOptions& options) {
   for (const ImuSample& s : imu) {
     if (!lc.add_imu(s).ok())
       ++refused_imu;
+    // Frames whose exposure the IMU has passed (refusals are counted by the window).
+    for (; window && next_frame < frames.size() &&
+           board(frames.stamps[next_frame]) + exposure_shift < s.t;
+         ++next_frame) {
+      const std::uint32_t b = frames.begin[next_frame], e = frames.begin[next_frame + 1];
+      (void)window->add_frame(
+          board(frames.stamps[next_frame]),
+          std::span<const vision::FrameFeature>(frames.features.data() + b, e - b));
+      ++summary.frames_fed;
+    }
     while (next < gnss.size() && board(gnss[next].time) <= s.t) {
       const NavSolution& g = gnss[next];
       const double rel = since_first(g.time);
@@ -530,6 +585,7 @@ Result<LcSummary> run_lc(const LcOptions& options) {
         const Eigen::Matrix3d r_nb = rotation_ecef_to_enu(geo) * o.state.r_eb;
         const Eigen::Quaterniond q(r_nb);
         sol.attitude_quat_wxyz = Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
+        summary.attitude.emplace_back(g.time, *sol.attitude_quat_wxyz);
         sol.num_satellites = g.num_satellites;
         sol.age_s = g.age_s;
         sol.ratio = g.ratio;
@@ -549,6 +605,11 @@ Result<LcSummary> run_lc(const LcOptions& options) {
   }
   summary.solve_s = seconds_since(solve_start);
   summary.solutions = out.size();
+  if (window) {
+    summary.frames_not_reached = frames.size() - next_frame;
+    summary.visual = window->counters();
+    summary.td_s = -window->td_s();  // the camera file's convention
+  }
   if (summary.aided_compared > 0)
     summary.aided_horizontal_rms_m =
         std::sqrt(aided_sq / static_cast<double>(summary.aided_compared));
@@ -591,6 +652,11 @@ Result<LcSummary> run_lc(const LcOptions& options) {
     header.input_files.push_back(options.gnss);
   }
   header.pos_mode = tight ? "GNSS/INS tight coupling (SPP)" : "GNSS/INS loose coupling";
+  if (camera) {
+    header.pos_mode += " + camera";
+    header.input_files.push_back(options.features);
+    header.input_files.push_back(options.camera);
+  }
   if (!out.empty()) {
     header.obs_start = out.front().time;
     header.obs_end = out.back().time;
@@ -701,6 +767,17 @@ std::string format_lc_summary(const LcSummary& s, const LcOptions& options) {
       out += fmt::format("  horizontal: median {:.3f} m, max {:.3f} m over {} windows\n", median,
                          errors.back(), n);
     }
+  }
+  if (s.camera) {
+    const vision::VisualWindowCounters& v = s.visual;
+    out += fmt::format(
+        "camera: {} frames read, {} fed ({} refused, {} before the estimator had attitude, {} "
+        "after the IMU), {} keyframes; landmarks {} created, {} triangulated ({} refused), {} "
+        "removed; {} observations, {} outliers; td {:+.4f} s "
+        "(exposure = stamp + td)\n",
+        s.frames_read, s.frames_fed, v.frames_refused, v.frames_before_states, s.frames_not_reached,
+        v.keyframes, v.landmarks_created, v.landmarks_triangulated, v.triangulations_refused,
+        v.landmarks_removed, v.observations_added, v.outliers_removed, s.td_s);
   }
   out += fmt::format("Graph: {} solves ({} over the time budget), max {:.1f} ms\n", s.graph.solves,
                      s.graph.solves_over_time, s.graph.max_solve_time_s * 1e3);

@@ -23,6 +23,13 @@
 // factors on the INS states (LcConfig::tight_coupling); the SPP position
 // and velocity serve the alignment and the heading only.
 //
+// Camera (--features, --camera; camera_input.hpp): with lc and spp-tc the
+// frames go to a visual window (estimator/vision visual_window.hpp) on the
+// LC estimator: SRR (and the SPP tight coupling with the camera). A frame
+// is fed once the IMU has passed its exposure (stamp + td); frames before
+// the estimator has attitude are counted by the window, frames after the
+// last IMU sample are counted as not reached.
+//
 // Output: one solution per GNSS epoch (the antenna; Q = the GNSS epoch's
 // quality where it was used, 7 dead reckoning), as RTKLIB .pos with
 // velocities, and optionally a TUM file with the attitude.
@@ -39,6 +46,7 @@
 #include "gici/estimator/ins/ppp_ins.hpp"
 #include "gici/estimator/ins/rtk_ins.hpp"
 #include "gici/estimator/ins/time_offset.hpp"
+#include "gici/estimator/vision/visual_window.hpp"
 #include "gici/solution/pos_file.hpp"
 #include "pos_pipeline.hpp"
 
@@ -77,6 +85,12 @@ struct LcOptions {
   ins::TimeOffsetConfig time_offset;
   solution::PosFormat format;
   bool progress = false;
+  // Camera: the feature list and the camera's YAML, both or neither. The
+  // camera's keys set visual's focal_px, p_b_c, r_b_c and td_initial_s; its
+  // max_keyframes is raised to the LC window + 2 when below it.
+  std::string features;
+  std::string camera;
+  vision::VisualWindowConfig visual;
 };
 
 struct OutageResult {
@@ -114,6 +128,13 @@ struct LcSummary {
   ins::PppInsCounters ppp_ins;  // ppp-tc (the PPP run is in `rtk`)
   std::vector<std::pair<GpsTime, Eigen::Vector4d>> attitude;
   graph::GraphCounters graph;
+  // Camera: frames read, fed to the window, after the last IMU sample; the
+  // window's counters and time offset at the end (as the camera file gives
+  // it: exposure mid = stamp + td_s).
+  bool camera = false;
+  std::uint64_t frames_read = 0, frames_fed = 0, frames_not_reached = 0;
+  vision::VisualWindowCounters visual;
+  double td_s = 0.0;
   double read_s = 0.0, solve_s = 0.0, total_s = 0.0;
 };
 

@@ -6,6 +6,7 @@
 //   gici-pos --mode ppp [--static] --sp3 SP3 --clk CLK --antex ATX [--bias BSX] -o out.pos ROVER
 //   NAV gici-pos --mode ppp-tc --imu IMU.csv --ssr SSR.rtcm3 --antex ATX -o out.pos ROVER NAV
 //   gici-pos --mode lc --imu IMU.csv --gnss-solution GNSS.pos -o out.pos [--outages ...]
+//            [--features features.csv --camera scenario.yaml]   (SRR: with the camera)
 //   gici-pos -c job.yaml [overriding options] [INPUTS...]
 //
 // Inputs are RINEX 2/3/4 observation and navigation files or CRINEX, plain or
@@ -71,6 +72,9 @@ struct LcArgs {
   double heading_min_speed_m_s = 3.0;
   std::string rest_thresholds = "0.2,3.44";
   std::string imu_noise;
+  std::string features, camera;
+  int camera_landmarks = 150;
+  int camera_features = 200;
 };
 
 void add_lc_options(CLI::App& app, LcArgs& lc) {
@@ -149,6 +153,25 @@ void add_lc_options(CLI::App& app, LcArgs& lc) {
       ->capture_default_str()
       ->group(group);
   app.add_option("--tum", lc.tum, "lc: also write the trajectory with attitude as TUM")
+      ->group(group);
+  app.add_option(
+         "--features", lc.features,
+         "lc, spp-tc: the camera's feature list (features.csv: frame stamps in GPS time, "
+         "feature ids, normalised undistorted x, y); with --camera: the visual window (SRR)")
+      ->group(group);
+  app.add_option("--camera", lc.camera,
+                 "lc, spp-tc: the camera's YAML (a gici-sim scenario.yaml or a file with its "
+                 "camera: section: intrinsics fx fy, mount r_bc p_bc_m, td_s, pixel_sigma_px)")
+      ->group(group);
+  app.add_option("--camera-landmarks", lc.camera_landmarks,
+                 "lc, spp-tc with a camera: landmarks held in the window at once")
+      ->capture_default_str()
+      ->check(CLI::Range(8, 2000))
+      ->group(group);
+  app.add_option("--camera-features", lc.camera_features,
+                 "lc, spp-tc with a camera: features used per frame (the rest counted, left out)")
+      ->capture_default_str()
+      ->check(CLI::Range(8, 2000))
       ->group(group);
 }
 
@@ -229,6 +252,10 @@ int run_lc_mode(const LcArgs& lc, const gici::pos::PosArgs& args,
   o.gnss = lc.gnss;
   o.output = args.output;
   o.tum = lc.tum;
+  o.features = lc.features;
+  o.camera = lc.camera;
+  o.visual.max_landmarks = lc.camera_landmarks;
+  o.visual.max_features_per_frame = lc.camera_features;
   auto mounting = parse_triplet(lc.mounting, "--imu-mounting");
   if (!mounting)
     return usage_error(mounting.error().message());
