@@ -44,6 +44,12 @@ Result<StaticAlignment> align_static(std::span<const ImuSample> samples, double 
     return make_error(Errc::kInvalidArgument,
                       "static alignment: the IMU turned (gyro std {:.4f} rad/s > {:.4f})",
                       out.gyro_std_rad_s, config.max_gyro_std_rad_s);
+  if (out.mean_gyro_rad_s.norm() > config.max_gyro_mean_rad_s)
+    return make_error(Errc::kInvalidArgument,
+                      "static alignment: the IMU is turning (mean rate {:.2f} deg/s > {:.2f}, "
+                      "no gyro bias is that large)",
+                      out.mean_gyro_rad_s.norm() * 180.0 / kPi,
+                      config.max_gyro_mean_rad_s * 180.0 / kPi);
 
   const Eigen::Vector3d& f = out.mean_accel_m_s2;
   out.gravity_m_s2 = f.norm();

@@ -64,6 +64,18 @@ TEST(StaticAlignment, RefusesTooFewSamplesMotionAndBadValues) {
   const auto moved = align_static(samples, lat);
   ASSERT_FALSE(moved.ok());
   EXPECT_NE(moved.error().message().find("moved"), std::string_view::npos);
+  // A steady turn (simulated: the rate of a 90 deg corner on a 40 m radius
+  // at 8 m/s, 0.2 rad/s about the vertical, with its centripetal force):
+  // both standard deviations are zero, the mean rate gives it away.
+  samples = at_rest(0, 0, 0, lat, Eigen::Vector3d(0.0, 0.0, 0.2), 200);
+  for (ImuSample& s : samples)
+    s.accel_m_s2[1] += 1.6;
+  const auto turning = align_static(samples, lat);
+  ASSERT_FALSE(turning.ok());
+  EXPECT_NE(turning.error().message().find("turning"), std::string_view::npos);
+  // A bias of 4 deg/s (beyond a BMI088's, within the limit) still aligns.
+  samples = at_rest(0, 0, 0, lat, Eigen::Vector3d(0.0, 4.0 * kDegToRad, 0.0), 200);
+  EXPECT_TRUE(align_static(samples, lat).ok());
   samples = at_rest(0, 0, 0, lat, Eigen::Vector3d::Zero(), 200);
   samples[7].gyro_rad_s[2] = NAN;
   EXPECT_FALSE(align_static(samples, lat).ok());

@@ -31,6 +31,13 @@ struct StaticAlignmentConfig {
   // gives 0.4-1.3 m/s^2.
   double max_accel_std_m_s2 = 0.2;
   double max_gyro_std_rad_s = 0.06;
+  // Largest mean rate for the IMU to count as at rest: a steady turn at
+  // constant speed reads a steady rate and a steady specific force (small
+  // standard deviations), and the alignment would take its rate for the
+  // gyro bias. 5 deg/s is above any bias of a MEMS gyro in use (BMI088 zero-
+  // rate offset: +-1 deg/s) and below a car's turn (a 90 deg corner on a
+  // 40 m radius at 8 m/s: 11.5 deg/s).
+  double max_gyro_mean_rad_s = 5.0 * 3.14159265358979323846 / 180.0;
 };
 
 struct StaticAlignment {
