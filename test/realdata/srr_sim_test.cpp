@@ -152,7 +152,7 @@ Errors errors(const pos::LcSummary& run, const std::string& output, const std::s
 
 void print(const char* name, const char* span, const Errors& e) {
   std::printf(
-      "%-4s %-14s %3d epochs: horizontal RMS %7.3f m (max %7.3f), 3D RMS %7.3f m, yaw RMS "
+      "%-6s %-14s %3d epochs: horizontal RMS %7.3f m (max %7.3f), 3D RMS %7.3f m, yaw RMS "
       "%6.3f deg (max %6.3f)\n",
       name, span, e.n, e.horizontal_rms_m, e.horizontal_max_m, e.rms_3d_m, e.yaw_rms_deg,
       e.yaw_max_deg);
@@ -253,6 +253,49 @@ TEST_F(SrrSimulated, GivenAGnssOutageWithTurnsWhenTheCameraIsAddedThenSrrBeatsLc
   EXPECT_GT(lc_in.n, 40);
   EXPECT_EQ(srr_in.n, lc_in.n);
   EXPECT_GT(srr_after.n, 20);
+}
+
+// SPP tight coupling (LC's estimator on the simulated rover's pseudoranges
+// and Dopplers) with and without the camera, the same 45 s withheld.
+TEST_F(SrrSimulated, GivenAGnssOutageWhenTheCameraIsAddedToSppTcThenThePositionDriftsLess) {
+  const std::string& dir = *dir_;
+  auto tight = [&](const std::string& output, bool camera) {
+    pos::LcOptions o = loose("", output, camera);
+    o.coupling = pos::Coupling::kSppTight;
+    o.spp.inputs = {dir + "/rover.obs", dir + "/nav.rnx"};
+    o.spp.spp.systems.fill(false);
+    for (GnssSystem sys : {GnssSystem::kGps, GnssSystem::kGalileo, GnssSystem::kQzss})
+      o.spp.spp.systems[static_cast<std::size_t>(sys)] = true;
+    o.lc.tight_coupling = true;
+    return o;
+  };
+  const pos::LcOptions tc = tight(dir + "/spp_tc.pos", false);
+  auto tc_run = pos::run_lc(tc);
+  ASSERT_TRUE(tc_run.ok()) << tc_run.error().message();
+  const pos::LcOptions rrr = tight(dir + "/spp_tc_camera.pos", true);
+  auto rrr_run = pos::run_lc(rrr);
+  ASSERT_TRUE(rrr_run.ok()) << rrr_run.error().message();
+  std::printf("%s", pos::format_lc_summary(*rrr_run, rrr).c_str());
+
+  const Errors tc_in = errors(*tc_run, tc.output, dir, kOutageFrom, kOutageTo);
+  const Errors rrr_in = errors(*rrr_run, rrr.output, dir, kOutageFrom, kOutageTo);
+  const Errors tc_after = errors(*tc_run, tc.output, dir, kOutageTo, 1e9);
+  const Errors rrr_after = errors(*rrr_run, rrr.output, dir, kOutageTo, 1e9);
+  print("SPP-TC", "in the outage", tc_in);
+  print("+cam", "in the outage", rrr_in);
+  print("SPP-TC", "after it", tc_after);
+  print("+cam", "after it", rrr_after);
+  // Measured: in the outage SPP-TC 16.87 m horizontal RMS (max 21.95), 3D 18.68 m; with the
+  // camera 3.81 m (max 4.83), 3D 4.08 m. After it (SPP's metres of urban code error) 12.96 m
+  // against 3.30 m.
+  EXPECT_LT(rrr_in.horizontal_rms_m, 0.4 * tc_in.horizontal_rms_m);
+  EXPECT_LT(rrr_in.horizontal_max_m, 0.4 * tc_in.horizontal_max_m);
+  EXPECT_LT(rrr_in.rms_3d_m, 0.4 * tc_in.rms_3d_m);
+  EXPECT_LT(rrr_after.horizontal_rms_m, 0.5 * tc_after.horizontal_rms_m);
+  ASSERT_TRUE(rrr_run->camera);
+  EXPECT_GT(rrr_run->visual.landmarks_triangulated, 100u);
+  EXPECT_GT(tc_in.n, 40);
+  EXPECT_EQ(rrr_in.n, tc_in.n);
 }
 
 // Bad camera input: each refusal names its file (and line) and the reason;
