@@ -242,7 +242,10 @@ RtkSolver::RtkSolver(const RtkConfig& config, const SatelliteStateSource& states
   impl_->motion = motion;
 }
 
-RtkSolver::~RtkSolver() = default;
+RtkSolver::~RtkSolver() {
+  if (impl_ != nullptr && impl_->motion != nullptr)
+    impl_->motion->bind(nullptr);  // the graph goes with the solver
+}
 
 const graph::Graph& RtkSolver::graph() const noexcept {
   return *impl_->graph;
@@ -259,20 +262,29 @@ Result<std::unique_ptr<RtkSolver>> RtkSolver::create(const RtkConfig& config,
   auto solver = std::unique_ptr<RtkSolver>(new RtkSolver(config, states, motion));
   const int motion_blocks = motion != nullptr ? motion->blocks_per_state() : 0;
   const int motion_residuals = motion != nullptr ? motion->residuals_per_state() : 0;
+  const int hosted_blocks = motion != nullptr ? motion->extra_blocks() : 0;
+  const int hosted_residuals = motion != nullptr ? motion->extra_residuals() : 0;
+  if (hosted_blocks < 0 || hosted_residuals < 0)
+    return make_error(Errc::kInvalidArgument,
+                      "rtk: the motion model asks for {} extra blocks and {} extra residuals",
+                      hosted_blocks, hosted_residuals);
   graph::GraphConfig g;
   g.window_size = config.window_size;
   g.max_satellites = kMaxSats;
   g.max_frequencies = kRtkMaxFrequencies;
   g.max_blocks_per_state = 3 + motion_blocks;
-  g.extra_blocks = 16;
+  g.extra_blocks = 16 + hosted_blocks;
   g.max_priors = 64;  // ambiguity marginalisations leave priors on stateless blocks too
   g.max_residuals = config.window_size * (2 * kMaxGroups + kMaxSats + 4) +
                     4 * kMaxSats * kRtkMaxFrequencies + 2 * kMaxSats + 16 +
-                    (config.window_size + 2) * motion_residuals;
+                    (config.window_size + 2) * motion_residuals + hosted_residuals;
   g.max_marginal_dimension =
       (7 + 16 * motion_blocks) * (config.window_size + 1) + kMaxSats * kRtkMaxFrequencies + 16;
   g.max_residual_size = kMaxDdGroupSize;
-  g.max_blocks_per_residual = kMaxDdGroupSize + 1;
+  // A hosted residual may join 8 blocks (the visual window's reprojection
+  // factor); a DD phase group already joins more.
+  g.max_blocks_per_residual =
+      hosted_residuals > 0 ? std::max(kMaxDdGroupSize + 1, 8) : kMaxDdGroupSize + 1;
   g.max_iterations = config.max_iterations;
   g.max_solver_time_s = config.max_solver_time_s;
   g.function_tolerance = 1e-10;
@@ -283,6 +295,8 @@ Result<std::unique_ptr<RtkSolver>> RtkSolver::create(const RtkConfig& config,
     return created.error();
   solver->impl_->graph = std::move(*created);
   GICI_RETURN_IF_ERROR(solver->impl_->ar.init(config));
+  if (motion != nullptr)
+    motion->bind(solver->impl_->graph.get());
   return solver;
 }
 
@@ -437,6 +451,8 @@ Result<RtkSolution> RtkSolver::update(const ObsEpoch& rover, const ObsEpoch& bas
 
   // --- The new state ----------------------------------------------------------
   if (g.full()) {
+    if (im.motion != nullptr)
+      im.motion->before_marginalize(g, g.state_at(0));
     GICI_RETURN_IF_ERROR(g.marginalize_oldest());
     im.epochs.erase(im.epochs.begin());
   }

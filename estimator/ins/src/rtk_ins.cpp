@@ -2,10 +2,12 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <vector>
 
 #include "gici/core/geodesy.hpp"
+#include "gici/core/logging.hpp"
 #include "gici/estimator/graph/factors.hpp"
 #include "gici/estimator/ins/earth.hpp"
 #include "gici/estimator/ins/gnss_factors.hpp"
@@ -17,6 +19,9 @@ namespace gici::ins {
 namespace {
 
 constexpr double kMaxStep_s = 0.05;  // longest piece a gap is integrated in
+// Joined states remembered for state_for(): the RTK window (at most 64) and
+// the state being added.
+constexpr int kMaxJoined = 65;
 
 Eigen::Vector3d to_vector(const std::array<double, 3>& a) noexcept {
   return {a[0], a[1], a[2]};
@@ -84,6 +89,30 @@ struct RtkInsMotion::Impl {
   graph::FactorPool<AntennaLinkFactor> link_pool;
   graph::FactorPool<graph::PseudoMeasurementFactor> prior_pool;
   graph::FactorPool<NonHolonomicFactor> nhc_pool;
+
+  // Host of a StateAugment: the solver's graph, the augment, and the joined
+  // states (a ring, newest at joined_head - 1).
+  graph::Graph* graph = nullptr;
+  StateAugment* augment = nullptr;
+  struct Joined {
+    graph::StateId state;
+    graph::BlockId p, q;  // the antenna position, the INS attitude
+    BoardTime t;
+    bool given = false;
+  };
+  std::array<Joined, kMaxJoined> joined{};
+  int joined_head = 0;
+  int joined_count = 0;
+
+  void remember_joined(const graph::Graph& g, graph::StateId state, graph::BlockId pa,
+                       graph::BlockId q) noexcept {
+    const auto t = g.state_time(state);
+    if (!t)
+      return;
+    joined[static_cast<std::size_t>(joined_head)] = Joined{state, pa, q, *t, false};
+    joined_head = (joined_head + 1) % kMaxJoined;
+    joined_count = std::min(joined_count + 1, kMaxJoined);
+  }
 
   // --- IMU ---------------------------------------------------------------------------
   void try_align() {
@@ -245,6 +274,7 @@ struct RtkInsMotion::Impl {
     nq = *bq;
     nsb = *bsb;
     chained = true;
+    remember_joined(g, state, pa, *bq);
     return Status::success();
   }
 
@@ -389,7 +419,12 @@ struct RtkInsMotion::Impl {
     }
     if (stage != RtkInsStatus::kCoupled || !chain_alive(g) || !same_state(newest, state))
       return Status::success();
-    // Cache the solved state; the open interval again at its bias.
+    cache_newest(g, t);
+    return Status::success();
+  }
+
+  // The newest joined state (at t) as solved; the open interval again at its bias.
+  void cache_newest(const graph::Graph& g, BoardTime t) noexcept {
     read_newest(g, &cached.state, &cached.bias);
     cached.t = t;
     have_cached = true;
@@ -397,7 +432,89 @@ struct RtkInsMotion::Impl {
     pending.reset(cached.bias);
     for (const Preintegration::Step& st : tail.steps())
       (void)pending.add(st.dt, st.accel, st.gyro);
-    return Status::success();
+  }
+
+  // --- Host of a StateAugment ----------------------------------------------------
+  // The newest joined state is in the window and was solved.
+  bool newest_solved() const noexcept {
+    if (graph == nullptr || stage != RtkInsStatus::kCoupled || !have_cached || !chain_alive(*graph))
+      return false;
+    return graph->state_time(newest).value() == cached.t;
+  }
+  // ... and is the RTK solver's newest state.
+  bool navigating() const noexcept {
+    return newest_solved() && same_state(newest, graph->state_at(graph->num_states() - 1));
+  }
+
+  Result<AugmentState> state_for(BoardTime t) {
+    const double t_s = t.since_epoch().to_seconds();
+    if (graph == nullptr) {
+      ++counters.augment_refused;
+      return make_error(Errc::kOutOfRange,
+                        "RTK-TC: state at {:.3f} s asked without the RTK solver's graph", t_s);
+    }
+    if (stage != RtkInsStatus::kCoupled) {
+      ++counters.augment_refused;
+      return make_error(Errc::kOutOfRange,
+                        "RTK-TC: state at {:.3f} s asked before the heading is set", t_s);
+    }
+    const double max_gap = config.max_augment_gap_s;
+    double newest_s = 0.0;
+    bool have_newest = false;
+    for (int k = 1; k <= joined_count; ++k) {
+      Joined& j = joined[static_cast<std::size_t>((joined_head - k + kMaxJoined) % kMaxJoined)];
+      if (!graph->state_time(j.state).ok() || !graph->alive(j.p) || !graph->alive(j.q))
+        break;  // marginalised: so are the older ones
+      if (!have_newest) {
+        newest_s = j.t.since_epoch().to_seconds();
+        have_newest = true;
+      }
+      const double gap = (t - j.t).to_seconds();
+      if (gap > max_gap)
+        break;  // the older states are farther still
+      if (gap < -max_gap)
+        continue;
+      if (j.given) {
+        ++counters.augment_refused;
+        return make_error(Errc::kOutOfRange,
+                          "RTK-TC: state at {:.3f} s: the epoch state at {:.3f} s was already "
+                          "given",
+                          t_s, j.t.since_epoch().to_seconds());
+      }
+      j.given = true;
+      // The augment's factors read the attitude as a unit quaternion.
+      Eigen::Map<Eigen::Vector4d> q(graph->values(j.q));
+      q.normalize();
+      ++counters.augment_states;
+      return AugmentState{j.state, j.p, j.q, j.t};
+    }
+    ++counters.augment_refused;
+    if (!have_newest)
+      return make_error(Errc::kOutOfRange,
+                        "RTK-TC: state at {:.3f} s: no joined epoch state in the window", t_s);
+    return make_error(Errc::kOutOfRange,
+                      "RTK-TC: state at {:.3f} s: no joined epoch state within {:.3f} s (newest "
+                      "{:.3f} s)",
+                      t_s, max_gap, newest_s);
+  }
+
+  void before_marginalize(graph::StateId oldest) noexcept {
+    if (augment == nullptr)
+      return;
+    const Status a = augment->before_marginalize(oldest);
+    if (!a.ok()) {
+      ++counters.augment_errors;
+      GICI_LOG_WARN("RTK-TC: state augment before marginalisation: {}", a.error().message());
+    }
+  }
+
+  void solve_now() {
+    if (!config.augment_solve_now || graph == nullptr || stage != RtkInsStatus::kCoupled)
+      return;
+    (void)graph->solve();
+    ++counters.augment_solves;
+    if (newest_solved())
+      cache_newest(*graph, cached.t);
   }
 };
 
@@ -414,6 +531,12 @@ Result<std::unique_ptr<RtkInsMotion>> RtkInsMotion::create(const RtkInsConfig& c
                       "RTK-TC: static_alignment_s and heading_min_speed_m_s must be positive");
   if (!(config.link_position_sigma_m > 0.0) || !(config.link_velocity_sigma_m_s > 0.0))
     return make_error(Errc::kInvalidArgument, "RTK-TC: link sigmas must be positive");
+  if (!(config.max_augment_gap_s >= 0.0) || !std::isfinite(config.max_augment_gap_s) ||
+      config.augment_blocks < 0 || config.augment_residuals < 0)
+    return make_error(Errc::kInvalidArgument,
+                      "RTK-TC: max_augment_gap_s {} (finite, not negative), augment_blocks {} and "
+                      "augment_residuals {} (not negative)",
+                      config.max_augment_gap_s, config.augment_blocks, config.augment_residuals);
   return std::unique_ptr<RtkInsMotion>(new RtkInsMotion(config));
 }
 
@@ -443,6 +566,46 @@ bool RtkInsMotion::newest(RtkInsState* out) const noexcept {
 }
 const RtkInsCounters& RtkInsMotion::counters() const noexcept {
   return impl_->counters;
+}
+
+int RtkInsMotion::extra_blocks() const noexcept {
+  return impl_->config.augment_blocks;
+}
+int RtkInsMotion::extra_residuals() const noexcept {
+  return impl_->config.augment_residuals;
+}
+void RtkInsMotion::bind(graph::Graph* g) noexcept {
+  impl_->graph = g;
+  impl_->joined_count = 0;
+  if (g != nullptr && impl_->augment != nullptr)
+    impl_->augment->attach(*g);
+}
+void RtkInsMotion::before_marginalize(graph::Graph& /*g*/, graph::StateId oldest) noexcept {
+  impl_->before_marginalize(oldest);
+}
+AugmentRoom RtkInsMotion::augment_room() const noexcept {
+  const int states = impl_->graph != nullptr ? impl_->graph->config().window_size : 0;
+  return {states, impl_->config.augment_blocks, impl_->config.augment_residuals};
+}
+void RtkInsMotion::set_augment(StateAugment* augment) noexcept {
+  impl_->augment = augment;
+  if (augment != nullptr && impl_->graph != nullptr)
+    augment->attach(*impl_->graph);
+}
+bool RtkInsMotion::has_attitude() const noexcept {
+  return impl_->stage == RtkInsStatus::kCoupled;
+}
+bool RtkInsMotion::navigating() const noexcept {
+  return impl_->navigating();
+}
+Result<AugmentState> RtkInsMotion::state_for(BoardTime t) {
+  return impl_->state_for(t);
+}
+Eigen::Vector3d RtkInsMotion::position_point_body() const noexcept {
+  return impl_->config.lever_arm_body_m;
+}
+void RtkInsMotion::solve() {
+  impl_->solve_now();
 }
 
 }  // namespace gici::ins

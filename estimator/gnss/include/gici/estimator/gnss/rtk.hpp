@@ -204,6 +204,16 @@ struct RtkCounters {
 // (INS not aligned, heading unknown) it declines and the constant-velocity
 // factor is used. With a model linked, an epoch with too few DDs is still
 // solved (the INS carries the state) and given as float.
+//
+// A model may host other parts of the estimator on the solver's graph (the
+// visual window through ins::AugmentHost): bind() gives it the graph once, at
+// RtkSolver::create(), before any epoch (and null when the solver goes); extra_blocks() /
+// extra_residuals() are added to the graph's sizing (stateless blocks, residuals; with extra
+// residuals a residual may join up to 8 blocks); before_marginalize() is
+// called before the solver marginalises its oldest state (window full). The
+// solver never resets its graph: one graph for the run, states leave it only
+// by that marginalisation (ambiguity resets marginalise single stateless
+// blocks), so blocks a model handed out stay valid until then.
 class RtkMotion {
  public:
   virtual ~RtkMotion() = default;
@@ -221,6 +231,17 @@ class RtkMotion {
   // Graph room the model needs: blocks per state and residuals per state.
   [[nodiscard]] virtual int blocks_per_state() const noexcept = 0;
   [[nodiscard]] virtual int residuals_per_state() const noexcept = 0;
+  // Room for what the model hosts (0 by default).
+  [[nodiscard]] virtual int extra_blocks() const noexcept { return 0; }
+  [[nodiscard]] virtual int extra_residuals() const noexcept { return 0; }
+  // The solver's graph, once at create(); null from the solver's
+  // destructor on (the default ignores both).
+  virtual void bind(graph::Graph* g) noexcept { (void)g; }
+  // The oldest state is about to be marginalised (the default does nothing).
+  virtual void before_marginalize(graph::Graph& g, graph::StateId oldest) noexcept {
+    (void)g;
+    (void)oldest;
+  }
 };
 
 class RtkSolver {
