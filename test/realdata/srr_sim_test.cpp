@@ -7,7 +7,8 @@
 // (points beside the road) with 0.5 px noise through the lens, stamped 8 ms
 // before the exposure mid (td_s). The RTK solution of the simulated rover
 // and base is the GNSS input of LC and SRR; 45 s of it, turns included, are
-// withheld (the pipeline's --outages).
+// withheld (the pipeline's --outages: the epochs stay in the output as dead
+// reckoning, where a simulated outage would leave no epoch to compare).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -376,6 +377,21 @@ TEST_F(CameraInputBad, GivenAMountThatIsNotARotationThenTheErrorNamesIt) {
   const std::string e = error();
   EXPECT_NE(e.find("camera.yaml:3"), std::string::npos) << e;
   EXPECT_NE(e.find("not a rotation"), std::string::npos) << e;
+}
+
+TEST_F(CameraInputBad, GivenTwoFramesWithOneStampThenTheErrorNamesTheFileAndLine) {
+  write("features.csv",
+        "# test\ngps_week,gps_tow_s,frame,id,u_px,v_px,x,y\n"
+        "2176,282600.0,0,1,100,100,-0.1,0.1\n2176,282600.0,1,1,101,100,-0.09,0.1\n");
+  const std::string e = error();
+  EXPECT_NE(e.find("features.csv:4"), std::string::npos) << e;
+  EXPECT_NE(e.find("does not follow"), std::string::npos) << e;
+}
+
+TEST_F(CameraInputBad, GivenTheCameraWithRtkTcThenItIsRefusedWithTheModesThatTakeIt) {
+  options_.coupling = pos::Coupling::kRtkTight;
+  const std::string e = error();
+  EXPECT_NE(e.find("--mode lc or spp-tc"), std::string::npos) << e;
 }
 
 TEST_F(CameraInputBad, GivenFeaturesWithoutACameraFileThenBothAreAskedFor) {
