@@ -18,9 +18,12 @@
 #include <functional>
 #include <iterator>
 #include <map>
+#include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
+#include "camera_input.hpp"
 #include "gici/core/alloc_counter.hpp"
 #include "gici/core/geodesy.hpp"
 #include "gici/estimator/graph/factors.hpp"
@@ -28,6 +31,7 @@
 #include "gici/estimator/ins/loose_coupling.hpp"
 #include "gici/estimator/ins/rtk_ins.hpp"
 #include "gici/estimator/ins/state_augment.hpp"
+#include "gici/estimator/vision/visual_window.hpp"
 #include "gici/imu_log/gici_csv.hpp"
 #include "gici/scenario/scenario.hpp"
 #include "gici/solution/pos_file.hpp"
@@ -266,6 +270,7 @@ TEST_F(RtkAugmentSimulated,
   ins::RtkInsConfig ic = motion_config();
   ic.augment_blocks = 4;
   ic.augment_residuals = 32;
+  ic.augment_solve_now = true;  // the re-solve path
   auto created = ins::RtkInsMotion::create(ic);
   ASSERT_TRUE(created.ok()) << created.error().message();
   ins::RtkInsMotion& motion = **created;
@@ -426,6 +431,175 @@ TEST_F(RtkAugmentSimulated, GivenRoomForAnAugmentAndNoneSetThenRtkTcWritesTheSam
   EXPECT_EQ(e.wrong_fixes, 0);
   EXPECT_GT(e.fixed, 180);
   EXPECT_LT(e.horizontal_rms, 0.1);
+}
+
+// RRR (raw GNSS + raw IMU + raw camera), the library half: the visual
+// window on RTK-TC. The default drive in the urban scene with gici-sim's
+// camera (10 Hz from the first epoch, a landmark field, 0.5 px, td 8 ms) and
+// its feature list; one keyframe a second, each frame fed once the IMU has
+// passed its exposure (after the epoch at or after it is solved).
+TEST(RtkAugmentRrrSimulated,
+     GivenTheVisualWindowOnRtkTcThenKeyframesGetEpochStatesWithoutWrongFixes) {
+  if (!std::filesystem::exists(testing::simulator_nav_file()))
+    GTEST_SKIP() << testing::simulator_nav_file() << " is absent";
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("gici_rtk_rrr_sim_" + std::to_string(::getpid())))
+          .string();
+  scenario::ScenarioConfig sc = scenario::default_scenario();
+  sc.nav_file = testing::simulator_nav_file();
+  auto profile = scenario::scene_profile("urban");
+  ASSERT_TRUE(profile.ok()) << profile.error().message();
+  sc.scene = *profile;
+  sc.camera_rate_hz = 10.0;
+  sc.camera.landmarks = true;
+  sc.camera.pixel_sigma_px = 0.5;
+  sc.camera.td_s = 0.008;
+  auto sim = scenario::run_scenario(sc, dir);
+  ASSERT_TRUE(sim.ok()) << sim.error().message();
+  struct Cleanup {
+    std::string dir;
+    ~Cleanup() {
+      std::error_code ec;
+      std::filesystem::remove_all(dir, ec);
+    }
+  } cleanup{dir};
+  auto csv = imu_log::read_gici_imu_csv(dir + "/imu.csv");
+  ASSERT_TRUE(csv.ok()) << csv.error().message();
+  auto cam = pos::read_camera_yaml(dir + "/scenario.yaml");
+  ASSERT_TRUE(cam.ok()) << cam.error().message();
+  auto frames = pos::read_feature_frames(dir + "/features.csv", cam->pixel_sigma_px);
+  ASSERT_TRUE(frames.ok()) << frames.error().message();
+
+  vision::VisualWindowConfig vc;
+  vc.focal_px = std::sqrt(cam->fx_px * cam->fy_px);
+  vc.p_b_c = cam->p_b_c_m;
+  vc.r_b_c = cam->r_b_c;
+  vc.td_initial_s = -cam->td_s;  // the window's td: exposed at stamp - td
+  vc.keyframe_interval_s = 1.0;  // the GNSS interval: one keyframe per epoch state
+  vc.max_landmarks = 100;
+  vc.max_features_per_frame = 50;
+  const ins::LcConfig lc;
+  ins::RtkInsConfig ic;
+  ic.preintegration.noise = lc.preintegration.noise;
+  ic.lever_arm_body_m = sc.lever_arm_b_m;
+  ic.alignment = lc.alignment;
+  ic.static_alignment_s = lc.static_alignment_s;
+  ic.heading_min_speed_m_s = lc.heading_min_speed_m_s;
+  ic.non_holonomic = true;
+  ic.augment_blocks = vision::VisualWindow::required_blocks(vc);
+  ic.augment_residuals = vision::VisualWindow::required_residuals(vc);
+  auto created = ins::RtkInsMotion::create(ic);
+  ASSERT_TRUE(created.ok()) << created.error().message();
+  ins::RtkInsMotion& motion = **created;
+
+  pos::PosOptions rtk = testing::simulated_rtk_options(dir);
+  rtk.output = dir + "/rrr.pos";
+  rtk.rtk.max_solver_time_s = 1e3;  // iterations alone (see above)
+  rtk.rtk_motion = &motion;
+  std::unique_ptr<vision::VisualWindow> window;
+  std::string window_error;
+  std::size_t next_imu = 0, next_frame = 0;
+  int frame_errors = 0;
+  const Duration exposure = Duration::from_seconds(cam->td_s);
+  rtk.before_rtk_epoch = [&](GpsTime t) -> Status {
+    if (window == nullptr && window_error.empty()) {  // the solver exists from here on
+      auto w = vision::VisualWindow::create(vc, motion);
+      if (w.ok())
+        window = std::move(*w);
+      else
+        window_error = std::string(w.error().message());
+    }
+    for (; next_imu < csv->samples.size() && board(csv->samples[next_imu].time) <= board(t);
+         ++next_imu) {
+      ImuSample s;
+      s.t = board(csv->samples[next_imu].time);
+      s.accel_m_s2 = csv->samples[next_imu].accel_m_s2;
+      s.gyro_rad_s = csv->samples[next_imu].gyro_rad_s;
+      (void)motion.add_imu(s);
+    }
+    return Status::success();
+  };
+  rtk.after_rtk_epoch = [&](const gnss::RtkSolution& r) {
+    if (window == nullptr)
+      return;
+    for (; next_frame < frames->size() &&
+           board(frames->stamps[next_frame]) + exposure <= board(r.time);
+         ++next_frame) {
+      const auto from = frames->features.begin() + frames->begin[next_frame];
+      const auto to = frames->features.begin() + frames->begin[next_frame + 1];
+      frame_errors += !window
+                           ->add_frame(board(frames->stamps[next_frame]),
+                                       std::span<const vision::FrameFeature>(&*from, to - from))
+                           .ok();
+    }
+  };
+  // RTK-TC alone on the same drive.
+  auto alone_motion = ins::RtkInsMotion::create(ic);
+  ASSERT_TRUE(alone_motion.ok()) << alone_motion.error().message();
+  pos::PosOptions alone = testing::simulated_rtk_options(dir);
+  alone.output = dir + "/rtk_tc.pos";
+  alone.rtk.max_solver_time_s = 1e3;
+  alone.rtk_motion = alone_motion->get();
+  std::size_t next_alone = 0;
+  alone.before_rtk_epoch = [&](GpsTime t) -> Status {
+    for (; next_alone < csv->samples.size() && board(csv->samples[next_alone].time) <= board(t);
+         ++next_alone) {
+      ImuSample s;
+      s.t = board(csv->samples[next_alone].time);
+      s.accel_m_s2 = csv->samples[next_alone].accel_m_s2;
+      s.gyro_rad_s = csv->samples[next_alone].gyro_rad_s;
+      (void)(*alone_motion)->add_imu(s);
+    }
+    return Status::success();
+  };
+  auto alone_ran = pos::run(alone);
+  ASSERT_TRUE(alone_ran.ok()) << alone_ran.error().message();
+  const PositionErrors a = position_errors(alone.output, testing::simulated_truth_positions(dir));
+  std::printf(
+      "RTK-TC alone on the camera drive: %d epochs, %d fixed (%d wrong), horizontal RMS "
+      "%.3f m\n",
+      a.epochs, a.fixed, a.wrong_fixes, a.horizontal_rms);
+
+  auto ran = pos::run(rtk);
+  ASSERT_TRUE(ran.ok()) << ran.error().message();
+  ASSERT_TRUE(window_error.empty()) << window_error;
+  ASSERT_NE(window, nullptr);
+  const vision::VisualWindowCounters& v = window->counters();
+  const ins::RtkInsCounters& c = motion.counters();
+  const PositionErrors e = position_errors(rtk.output, testing::simulated_truth_positions(dir));
+  std::printf(
+      "RRR on RTK-TC: %llu frames, %llu keyframes (%llu refused, %llu before attitude), %llu "
+      "landmarks triangulated, %llu reprojection factors, %llu outliers; host: %llu states "
+      "given, %llu refused, %llu augment errors, %llu re-solves; %d epochs, %d fixed (%d wrong), "
+      "horizontal RMS %.3f m\n",
+      static_cast<unsigned long long>(v.frames), static_cast<unsigned long long>(v.keyframes),
+      static_cast<unsigned long long>(v.keyframes_refused),
+      static_cast<unsigned long long>(v.frames_before_states),
+      static_cast<unsigned long long>(v.landmarks_triangulated),
+      static_cast<unsigned long long>(v.observations_added),
+      static_cast<unsigned long long>(v.outliers_removed),
+      static_cast<unsigned long long>(c.augment_states),
+      static_cast<unsigned long long>(c.augment_refused),
+      static_cast<unsigned long long>(c.augment_errors),
+      static_cast<unsigned long long>(c.augment_solves), e.epochs, e.fixed, e.wrong_fixes,
+      e.horizontal_rms);
+  window.reset();  // before the motion (the solver is gone already)
+  // Measured: 1960 frames, 173 keyframes (10 refused, before the first
+  // joined state), 1752 landmarks triangulated, 10024 reprojection factors;
+  // RTK-TC alone 198 fixed, none wrong, 2.6 cm; RRR 192 fixed, none wrong,
+  // 8.8 cm. Known limit: the camera costs RTK-TC accuracy on this drive
+  // (with augment_solve_now 182 fixed, 2 wrong, 18.5 cm); until that is
+  // understood only the mechanics and the absence of wrong fixes are asserted.
+  EXPECT_EQ(frame_errors, 0);
+  EXPECT_GT(v.keyframes, 150u);
+  EXPECT_EQ(c.augment_states, v.keyframes);
+  EXPECT_LT(v.keyframes_refused, v.keyframes / 10);
+  EXPECT_GT(v.landmarks_triangulated, 100u);
+  EXPECT_GT(v.observations_added, 500u);
+  EXPECT_EQ(c.augment_errors, 0u);
+  EXPECT_EQ(e.epochs, a.epochs);
+  EXPECT_EQ(e.wrong_fixes, 0);
+  EXPECT_EQ(a.wrong_fixes, 0);
 }
 
 TEST(RtkInsAugmentConfig, GivenANegativeGapOrRoomThenCreateNamesTheFields) {

@@ -46,10 +46,12 @@
 //   chain re-start, ends it until the next joined state is solved).
 //   augment_room(): the RTK window (0 states before bind()) and the
 //   configured blocks and residuals.
-//   solve(): with augment_solve_now, a float re-solve of the RTK graph now
-//   (within its budget; the fixed solution and holds wait for the next
-//   epoch), and the open IMU interval integrated again at the newest
-//   state's new bias; without, the solve is left to the next epoch's.
+//   solve(): by default left to the next epoch's solve (deferred); with
+//   augment_solve_now, a float re-solve of the RTK graph now (within its
+//   budget; the fixed solution and holds wait for the next epoch), and the
+//   open IMU interval integrated again at the newest state's new bias. (On
+//   the simulated RRR drive of rtk_augment_sim_test.cpp the re-solve cost
+//   RTK-TC more accuracy than deferring.)
 //   The solver calls before_marginalize() before it marginalises its oldest
 //   state; the augment's failure there is counted (augment_errors), logged,
 //   and the marginalisation goes on. The solver never resets its graph, so
@@ -101,7 +103,7 @@ struct RtkInsConfig {
   double max_augment_gap_s = 0.06;
   int augment_blocks = 0;
   int augment_residuals = 0;
-  bool augment_solve_now = true;
+  bool augment_solve_now = false;
 };
 
 enum class RtkInsStatus : std::uint8_t { kAligning, kHeadingPending, kCoupled };
