@@ -118,16 +118,18 @@ TEST(RtkKamakura, GivenTheMovingRoverWhenKinematicRtkThenFixRateFirstFixAndRmsMe
   EXPECT_LE(wrong, 1u);
 }
 
-// The budget: with 1 ms per solve and room for 100 iterations, solves stop
+// The budget: with 0.2 ms per solve and room for 100 iterations, solves stop
 // on the clock, are counted, and none runs past the budget by more than one
 // Ceres iteration plus its preprocessing (stated margin: 25 ms, well above
 // the measured overrun, since the machine may be loaded; this is not a
 // timing benchmark). The solution stays usable: each later solve continues
-// from the values the stopped one left.
+// from the values the stopped one left. (At 1 ms only 1 of 595 solves ran
+// over on an unloaded machine, so the count could be zero on a faster one;
+// at 0.2 ms every solve does: 596 of 596, 359 of 360 epochs fixed.)
 TEST(RtkKamakura, GivenATightSolverBudgetThenSolvesStopOnTimeAndAreCounted) {
   if (!std::filesystem::exists(kData))
     GTEST_SKIP() << "real data folder " << kData << " is absent";
-  constexpr double kBudget = 0.001;
+  constexpr double kBudget = 0.0002;
   const RtkRun r = run_rtk("SEPT265G.21O", "3034265G.21O", kBase, true, kBudget, 100);
   const graph::GraphCounters& g = r.summary.rtk_graph;
   const graph::SolveTimeStats& t = r.summary.rtk_solve_times;
