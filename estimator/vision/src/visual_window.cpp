@@ -77,6 +77,12 @@ Result<std::unique_ptr<VisualWindow>> VisualWindow::create(const VisualWindowCon
                       room.blocks, room.residuals, required_blocks(c), required_residuals(c));
   std::unique_ptr<VisualWindow> w(new VisualWindow(c, host));
   host.set_augment(w.get());
+  if (w->graph_ == nullptr) {  // e.g. an RTK host before its solver exists
+    host.set_augment(nullptr);
+    return make_error(Errc::kInvalidArgument,
+                      "visual window: the host has no graph yet (create the window after the "
+                      "estimator that owns it)");
+  }
   Status s = w->init_blocks();
   if (!s.ok())
     return s.error();

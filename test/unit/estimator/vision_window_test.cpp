@@ -481,3 +481,35 @@ TEST(
 
 }  // namespace
 }  // namespace gici::vision
+
+namespace gici::vision {
+namespace {
+
+// A host that has no graph yet (as RTK tight coupling before its solver
+// exists): it never attaches the augment.
+class HostWithoutGraph final : public ins::AugmentHost {
+ public:
+  ins::AugmentRoom augment_room() const noexcept override { return {15, 100000, 100000}; }
+  void set_augment(ins::StateAugment* augment) noexcept override { augment_ = augment; }
+  bool has_attitude() const noexcept override { return false; }
+  bool navigating() const noexcept override { return false; }
+  Result<ins::AugmentState> state_for(BoardTime /*t*/) override {
+    return make_error(Errc::kOutOfRange, "no states");
+  }
+  Eigen::Vector3d position_point_body() const noexcept override { return Eigen::Vector3d::Zero(); }
+  void solve() override {}
+  ins::StateAugment* augment_ = nullptr;
+};
+
+TEST(VisualWindow, GivenAHostWithoutAGraphThenCreateRefusesItAndLeavesTheHostWithoutTheAugment) {
+  HostWithoutGraph host;
+  VisualWindowConfig c;
+  c.max_keyframes = 17;
+  auto w = VisualWindow::create(c, host);
+  ASSERT_FALSE(w.ok());
+  EXPECT_NE(w.error().message().find("no graph"), std::string_view::npos) << w.error().message();
+  EXPECT_EQ(host.augment_, nullptr);
+}
+
+}  // namespace
+}  // namespace gici::vision
