@@ -564,7 +564,7 @@ TEST(RtkAugmentRrrSimulated,
   ASSERT_TRUE(ran.ok()) << ran.error().message();
   ASSERT_TRUE(window_error.empty()) << window_error;
   ASSERT_NE(window, nullptr);
-  const vision::VisualWindowCounters& v = window->counters();
+  const vision::VisualWindowCounters v = window->counters();  // a copy: the window goes first
   const ins::RtkInsCounters& c = motion.counters();
   const PositionErrors e = position_errors(rtk.output, testing::simulated_truth_positions(dir));
   std::printf(
