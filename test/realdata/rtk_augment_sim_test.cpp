@@ -146,38 +146,6 @@ class PriorAugment final : public ins::StateAugment {
   }
 };
 
-struct PositionErrors {
-  int epochs = 0, fixed = 0, wrong_fixes = 0;
-  double horizontal_rms = 0.0;
-};
-
-PositionErrors position_errors(const std::string& path,
-                               const std::map<std::int64_t, Eigen::Vector3d>& ref) {
-  PositionErrors out;
-  auto sol = solution::read_pos_file(path);
-  if (!sol.ok()) {
-    ADD_FAILURE() << sol.error().message();
-    return out;
-  }
-  double sq = 0.0;
-  for (const NavSolution& s : sol->solutions) {
-    const auto it = ref.find(s.time.ns() / 1'000'000);
-    if (it == ref.end())
-      continue;
-    const Eigen::Vector3d d =
-        ecef_to_enu_vector(s.position_ecef_m - it->second, ecef_to_geodetic(it->second));
-    sq += d.head<2>().squaredNorm();
-    ++out.epochs;
-    if (s.quality == SolutionQuality::kFix) {
-      ++out.fixed;
-      if (d.norm() > 0.2)
-        ++out.wrong_fixes;
-    }
-  }
-  out.horizontal_rms = out.epochs > 0 ? std::sqrt(sq / out.epochs) : 0.0;
-  return out;
-}
-
 std::string file_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
@@ -395,8 +363,8 @@ TEST_F(RtkAugmentSimulated,
   EXPECT_EQ(c.augment_errors, 1u);  // the augment's failing call: counted, the run went on
   // The run itself: RTK-TC's figures (rtk_tc_sim_test.cpp: 198 fixed, none
   // wrong, 2.6 cm) hold under the weak priors and the extra solves.
-  const PositionErrors e =
-      position_errors(*dir_ + "/rtk_tc_augment.pos", testing::simulated_truth_positions(*dir_));
+  const testing::PositionErrors e = testing::position_errors(
+      *dir_ + "/rtk_tc_augment.pos", testing::simulated_truth_positions(*dir_));
   std::printf("RTK-TC with the augment: %d epochs, %d fixed (%d wrong), horizontal RMS %.3f m\n",
               e.epochs, e.fixed, e.wrong_fixes, e.horizontal_rms);
   EXPECT_EQ(e.wrong_fixes, 0);
@@ -425,7 +393,8 @@ TEST_F(RtkAugmentSimulated, GivenRoomForAnAugmentAndNoneSetThenRtkTcWritesTheSam
   EXPECT_TRUE(bytes_a == file_bytes(b));
   EXPECT_EQ(ra->rtk.motion_linked, rb->rtk.motion_linked);
   EXPECT_EQ((*roomy)->counters().augment_states, 0u);
-  const PositionErrors e = position_errors(a, testing::simulated_truth_positions(*dir_));
+  const testing::PositionErrors e =
+      testing::position_errors(a, testing::simulated_truth_positions(*dir_));
   std::printf("RTK-TC without an augment: %d epochs, %d fixed (%d wrong), horizontal RMS %.3f m\n",
               e.epochs, e.fixed, e.wrong_fixes, e.horizontal_rms);
   EXPECT_EQ(e.wrong_fixes, 0);
@@ -554,7 +523,8 @@ TEST(RtkAugmentRrrSimulated,
   };
   auto alone_ran = pos::run(alone);
   ASSERT_TRUE(alone_ran.ok()) << alone_ran.error().message();
-  const PositionErrors a = position_errors(alone.output, testing::simulated_truth_positions(dir));
+  const testing::PositionErrors a =
+      testing::position_errors(alone.output, testing::simulated_truth_positions(dir));
   std::printf(
       "RTK-TC alone on the camera drive: %d epochs, %d fixed (%d wrong), horizontal RMS "
       "%.3f m\n",
@@ -566,7 +536,8 @@ TEST(RtkAugmentRrrSimulated,
   ASSERT_NE(window, nullptr);
   const vision::VisualWindowCounters v = window->counters();  // a copy: the window goes first
   const ins::RtkInsCounters& c = motion.counters();
-  const PositionErrors e = position_errors(rtk.output, testing::simulated_truth_positions(dir));
+  const testing::PositionErrors e =
+      testing::position_errors(rtk.output, testing::simulated_truth_positions(dir));
   std::printf(
       "RRR on RTK-TC: %llu frames, %llu keyframes (%llu refused, %llu before attitude), %llu "
       "landmarks triangulated, %llu reprojection factors, %llu outliers; host: %llu states "

@@ -29,70 +29,10 @@
 namespace gici {
 namespace {
 
-struct PositionErrors {
-  int epochs = 0, fixed = 0, wrong_fixes = 0;
-  double horizontal_rms = 0.0;
-};
-
-PositionErrors position_errors(const std::string& path,
-                               const std::map<std::int64_t, Eigen::Vector3d>& ref) {
-  PositionErrors out;
-  auto sol = solution::read_pos_file(path);
-  if (!sol.ok()) {
-    ADD_FAILURE() << sol.error().message();
-    return out;
-  }
-  double sq = 0.0;
-  for (const NavSolution& s : sol->solutions) {
-    const auto it = ref.find(s.time.ns() / 1'000'000);
-    if (it == ref.end())
-      continue;
-    const Eigen::Vector3d d =
-        ecef_to_enu_vector(s.position_ecef_m - it->second, ecef_to_geodetic(it->second));
-    sq += d.head<2>().squaredNorm();
-    ++out.epochs;
-    if (s.quality == SolutionQuality::kFix) {
-      ++out.fixed;
-      if (d.norm() > 0.2)
-        ++out.wrong_fixes;
-    }
-  }
-  out.horizontal_rms = out.epochs > 0 ? std::sqrt(sq / out.epochs) : 0.0;
-  return out;
-}
-
-// The truth's attitude (body FRD against NED) as body -> ENU, keyed by ms.
-std::map<std::int64_t, Eigen::Matrix3d> truth_attitude(const std::string& csv) {
-  std::map<std::int64_t, Eigen::Matrix3d> out;
-  std::ifstream in(csv);
-  std::string line;
-  Eigen::Matrix3d enu_from_ned;
-  enu_from_ned << 0, 1, 0, 1, 0, 0, 0, 0, -1;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#' || line[0] == 'g')
-      continue;
-    std::stringstream ss(line);
-    std::string f;
-    double v[11];
-    int n = 0;
-    while (n < 11 && std::getline(ss, f, ','))
-      v[n++] = std::stod(f);
-    if (n < 11)
-      continue;
-    const GpsTime t = GpsTime::from_week_tow(static_cast<std::int32_t>(v[0]), v[1]);
-    const Eigen::Matrix3d r_nb = (Eigen::AngleAxisd(v[10] * kDegToRad, Eigen::Vector3d::UnitZ()) *
-                                  Eigen::AngleAxisd(v[9] * kDegToRad, Eigen::Vector3d::UnitY()) *
-                                  Eigen::AngleAxisd(v[8] * kDegToRad, Eigen::Vector3d::UnitX()))
-                                     .toRotationMatrix();
-    out[t.ns() / 1'000'000] = enu_from_ned * r_nb;
-  }
-  return out;
-}
-
 // Attitude RMS (deg) of a tight-coupling run against the truth, and the
 // epochs compared.
 std::pair<double, int> attitude_rms_deg(const pos::LcSummary& run, const std::string& truth_csv) {
-  const auto att = truth_attitude(truth_csv);
+  const auto att = testing::truth_attitude(truth_csv);
   double att_sq = 0.0;
   int att_n = 0;
   for (const auto& [t, q] : run.attitude) {
@@ -159,8 +99,8 @@ TEST_F(RtkTcSimulated, GivenAnUrbanDriveThenRtkTcFixesWithoutWrongFixesAndTracks
 
   const auto ref = testing::simulated_truth_positions(dir);
   ASSERT_FALSE(ref.empty());
-  const PositionErrors a = position_errors(rtk.output, ref);
-  const PositionErrors b = position_errors(tc.output, ref);
+  const testing::PositionErrors a = testing::position_errors(rtk.output, ref);
+  const testing::PositionErrors b = testing::position_errors(tc.output, ref);
   const auto [att_rms_deg, att_n] = attitude_rms_deg(*tc_run, dir + "/truth.csv");
   std::printf(
       "simulated urban drive: RTK %d epochs, %d fixed (%d wrong), horizontal RMS %.3f m; RTK-TC "
@@ -200,8 +140,8 @@ TEST_F(RtkTcSimulated, GivenAnUrbanDriveThenRtdTcBeatsTheCodeDifferentialSnapsho
 
   const auto ref = testing::simulated_truth_positions(dir);
   ASSERT_FALSE(ref.empty());
-  const PositionErrors a = position_errors(rtd.output, ref);
-  const PositionErrors b = position_errors(tc.output, ref);
+  const testing::PositionErrors a = testing::position_errors(rtd.output, ref);
+  const testing::PositionErrors b = testing::position_errors(tc.output, ref);
   const auto [att_rms_deg, att_n] = attitude_rms_deg(*tc_run, dir + "/truth.csv");
   std::printf(
       "simulated urban drive: RTD %d epochs, horizontal RMS %.3f m; RTD-TC %d epochs, %d fixed, "

@@ -6,12 +6,18 @@
 
 #include <unistd.h>
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
 #include <map>
+#include <sstream>
 #include <string>
 
+#include "gici/core/constants.hpp"
+#include "gici/core/geodesy.hpp"
 #include "gici/core/ids.hpp"
 #include "gici/scenario/scenario.hpp"
 #include "gici/solution/pos_file.hpp"
@@ -76,6 +82,66 @@ inline std::map<std::int64_t, Eigen::Vector3d> simulated_truth_positions(const s
   for (const NavSolution& s : truth->solutions)
     ref[s.time.ns() / 1'000'000] = s.position_ecef_m;
   return ref;
+}
+
+struct PositionErrors {
+  int epochs = 0, fixed = 0, wrong_fixes = 0;
+  double horizontal_rms = 0.0;
+};
+
+inline PositionErrors position_errors(const std::string& path,
+                                      const std::map<std::int64_t, Eigen::Vector3d>& ref) {
+  PositionErrors out;
+  auto sol = solution::read_pos_file(path);
+  if (!sol.ok()) {
+    ADD_FAILURE() << sol.error().message();
+    return out;
+  }
+  double sq = 0.0;
+  for (const NavSolution& s : sol->solutions) {
+    const auto it = ref.find(s.time.ns() / 1'000'000);
+    if (it == ref.end())
+      continue;
+    const Eigen::Vector3d d =
+        ecef_to_enu_vector(s.position_ecef_m - it->second, ecef_to_geodetic(it->second));
+    sq += d.head<2>().squaredNorm();
+    ++out.epochs;
+    if (s.quality == SolutionQuality::kFix) {
+      ++out.fixed;
+      if (d.norm() > 0.2)
+        ++out.wrong_fixes;
+    }
+  }
+  out.horizontal_rms = out.epochs > 0 ? std::sqrt(sq / out.epochs) : 0.0;
+  return out;
+}
+
+// The truth's attitude (body FRD against NED) as body -> ENU, keyed by ms.
+inline std::map<std::int64_t, Eigen::Matrix3d> truth_attitude(const std::string& csv) {
+  std::map<std::int64_t, Eigen::Matrix3d> out;
+  std::ifstream in(csv);
+  std::string line;
+  Eigen::Matrix3d enu_from_ned;
+  enu_from_ned << 0, 1, 0, 1, 0, 0, 0, 0, -1;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || line[0] == 'g')
+      continue;
+    std::stringstream ss(line);
+    std::string f;
+    double v[11];
+    int n = 0;
+    while (n < 11 && std::getline(ss, f, ','))
+      v[n++] = std::stod(f);
+    if (n < 11)
+      continue;
+    const GpsTime t = GpsTime::from_week_tow(static_cast<std::int32_t>(v[0]), v[1]);
+    const Eigen::Matrix3d r_nb = (Eigen::AngleAxisd(v[10] * kDegToRad, Eigen::Vector3d::UnitZ()) *
+                                  Eigen::AngleAxisd(v[9] * kDegToRad, Eigen::Vector3d::UnitY()) *
+                                  Eigen::AngleAxisd(v[8] * kDegToRad, Eigen::Vector3d::UnitX()))
+                                     .toRotationMatrix();
+    out[t.ns() / 1'000'000] = enu_from_ned * r_nb;
+  }
+  return out;
 }
 
 }  // namespace gici::testing

@@ -65,34 +65,6 @@ scenario::ScenarioConfig camera_drive() {
   return c;
 }
 
-// The truth's attitude (truth.csv: body FRD against NED) as body -> ENU, keyed by GPS ms.
-std::map<std::int64_t, Eigen::Matrix3d> truth_attitude(const std::string& csv) {
-  std::map<std::int64_t, Eigen::Matrix3d> out;
-  std::ifstream in(csv);
-  std::string line;
-  Eigen::Matrix3d enu_from_ned;
-  enu_from_ned << 0, 1, 0, 1, 0, 0, 0, 0, -1;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#' || line[0] == 'g')
-      continue;
-    std::stringstream ss(line);
-    std::string f;
-    double v[11];
-    int n = 0;
-    while (n < 11 && std::getline(ss, f, ','))
-      v[n++] = std::stod(f);
-    if (n < 11)
-      continue;
-    const GpsTime t = GpsTime::from_week_tow(static_cast<std::int32_t>(v[0]), v[1]);
-    out[t.ns() / 1'000'000] =
-        enu_from_ned * (Eigen::AngleAxisd(v[10] * kDegToRad, Eigen::Vector3d::UnitZ()) *
-                        Eigen::AngleAxisd(v[9] * kDegToRad, Eigen::Vector3d::UnitY()) *
-                        Eigen::AngleAxisd(v[8] * kDegToRad, Eigen::Vector3d::UnitX()))
-                           .toRotationMatrix();
-  }
-  return out;
-}
-
 // Heading of the body's forward axis (rad, from north towards east) of body -> ENU.
 double heading_rad(const Eigen::Matrix3d& r_nb) {
   return std::atan2(r_nb(0, 0), r_nb(1, 0));
@@ -109,7 +81,7 @@ Errors errors(const pos::LcSummary& run, const std::string& output, const std::s
               double from, double to) {
   Errors e;
   const auto pos_truth = testing::simulated_truth_positions(dir);
-  const auto att_truth = truth_attitude(dir + "/truth.csv");
+  const auto att_truth = testing::truth_attitude(dir + "/truth.csv");
   auto sol = solution::read_pos_file(output);
   if (!sol.ok() || sol->solutions.empty()) {
     ADD_FAILURE() << output << ": no solutions";
